@@ -1,0 +1,38 @@
+# The two commands that matter: `make run` (the whole learning loop) and `make test`.
+# Both create or reuse .venv by themselves.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+# torch first, pinned to a release whose CPU build lies on this project's machines; elsewhere pip
+# picks the platform's default build of the same release. Override: make TORCH_SPEC='torch==2.x'.
+TORCH_SPEC ?= torch==2.13.0
+RUN_DIR ?= runs/latest
+export SDL_VIDEODRIVER ?= dummy
+export MPLBACKEND ?= Agg
+
+.PHONY: run test lint bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q "$(TORCH_SPEC)"
+	$(VENV)/bin/pip install -q -e ".[dev]"
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(VENV)/bin/msl-learn run --out $(RUN_DIR) $(ARGS)
+
+test: $(STAMP)
+	$(PY) -m pytest -q $(ARGS)
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+bench: $(STAMP)
+	$(VENV)/bin/pip install -q -e ".[bench]"
+	$(PY) bench/env_throughput.py
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -1,0 +1,30 @@
+"""Scripted demonstrators behind one small `Policy` protocol, and the recorder of demonstrations.
+
+Registered policies: ``pass`` and ``shoot`` (the passer's behaviours), ``receive`` (the receiver),
+``watch`` (the observer while it observes), ``idle`` (stands still). Any object with
+`reset(seed)`, `act(observation)`, `phase` and `phases` can stand in; pass ``"module:Class"``.
+"""
+
+from demonstrators.idle import IdlePolicy
+from demonstrators.kicking import BallToTarget, PassPolicy, ShootPolicy
+from demonstrators.policy import Policy, make_policy, register_policy, registered_policies
+from demonstrators.supporting import ReceivePolicy, WatchPolicy
+
+register_policy("pass", lambda agent: PassPolicy(agent))
+register_policy("shoot", lambda agent: ShootPolicy(agent))
+register_policy("receive", lambda agent: ReceivePolicy(agent))
+register_policy("watch", lambda agent: WatchPolicy(agent))
+register_policy("idle", lambda agent: IdlePolicy(agent))
+
+__all__ = [
+    "BallToTarget",
+    "IdlePolicy",
+    "PassPolicy",
+    "Policy",
+    "ReceivePolicy",
+    "ShootPolicy",
+    "WatchPolicy",
+    "make_policy",
+    "register_policy",
+    "registered_policies",
+]

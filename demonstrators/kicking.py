@@ -1,0 +1,231 @@
+"""Scripted passes and shots: approach the ball, turn around it, (dribble,) kick.
+
+Both behaviours share one controller, `BallToTarget`, and differ only in where the ball should go
+and how hard it is kicked:
+
+- `PassPolicy` (phases ``approach, turn, dribble, kick, after``): the target is the receiver; the
+  kick speed is chosen so the ball arrives at the receiver at a gentle speed, from the rolling
+  deceleration of the ball.
+- `ShootPolicy` (phases ``approach, turn, kick, after``): the target is a point inside the
+  opponent goal mouth, offset from the centre (never the centre every time); kicked hard.
+
+The controller acts on the agent's own noisy observation only. **Approach**: drive to the ball
+while facing it, along a path that curves (random curvature) and straightens near the ball,
+decelerating to stop a few centimetres from it. **Turn**: orbit the ball at that gap, facing it,
+until the target lines up behind the ball (the angle between ball and target directions is
+within a tolerance). **Dribble**: push the ball briefly towards the target. **Kick**: fire as soon
+as the ball sits in the kick zone and the target is straight ahead. **After**: stop and watch
+the ball.
+
+Every episode draws its own style (documented ranges in `Style`) so 41 demonstrations are 41
+different trajectories: approach speed, curvature and braking, stopping gap, orbit speed,
+alignment tolerance, dribble speed and duration, arrival speed (pass) or aim and power (shot).
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from demonstrators.ego import EgoReader, EgoView, command
+from msl_env import SoccerConfig
+from msl_env.geometry import wrap_angle
+
+
+@dataclass(frozen=True)
+class Style:
+    """One episode's way of playing, drawn uniformly from the ranges in `draw`."""
+
+    approach_speed: float
+    curvature: float
+    braking: float
+    gap: float
+    orbit_speed: float
+    tolerance: float
+    dribble_speed: float
+    dribble_time: float
+    arrival_speed: float
+    aim: float
+    power: float
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> Style:
+        return cls(
+            approach_speed=rng.uniform(1.2, 2.0),  # m/s
+            curvature=rng.uniform(-0.7, 0.7),  # rad of initial heading offset
+            braking=rng.uniform(1.2, 1.8),  # m/s^2 planned deceleration
+            gap=rng.uniform(0.03, 0.07),  # m stopping gap to the ball
+            orbit_speed=rng.uniform(0.6, 1.0),  # m/s tangential speed while turning
+            tolerance=rng.uniform(0.03, 0.06),  # rad alignment tolerance
+            dribble_speed=rng.uniform(0.3, 0.6),  # m/s
+            dribble_time=rng.uniform(0.4, 0.9),  # s
+            arrival_speed=rng.uniform(0.6, 1.2),  # m/s at the receiver (pass)
+            aim=rng.uniform(-0.5, 0.5),  # m from the goal centre along the goal line (shot)
+            power=rng.uniform(0.75, 1.0),  # fraction of the maximum kick speed (shot)
+        )
+
+
+class BallToTarget:
+    """Approach, turn around the ball until the target lines up, optionally dribble, kick."""
+
+    phases: tuple[str, ...] = ("approach", "turn", "dribble", "kick", "after")
+    dribble = True
+
+    def __init__(self, agent: str = "passer", config: SoccerConfig | None = None):
+        self.config = config or SoccerConfig()
+        self.reader = EgoReader(agent, self.config)
+        self.dt = self.config.dt
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.style = Style.draw(self.rng)
+        self.phase = self.phases[0]
+        self._phase_time = 0.0
+        self._aligned_steps = 0
+        self._start_gap: float | None = None
+        self._kick_fired = False
+
+    # --------------------------------------------------------------- what differs per behaviour
+    def target(self, view: EgoView) -> complex | None:
+        raise NotImplementedError
+
+    def kick_power(self, view: EgoView, target: complex) -> float:
+        raise NotImplementedError
+
+    # --------------------------------------------------------------------------------- control
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        view = self.reader.read(observation)
+        handler = {
+            "approach": self._approach,
+            "turn": self._turn,
+            "dribble": self._dribble,
+            "kick": self._kick,
+            "after": self._after,
+        }[self.phase]
+        velocity, turn, kick = handler(view)
+        self._phase_time += self.dt
+        return command(velocity, turn, kick, self.config)
+
+    def _enter(self, phase: str) -> None:
+        self.phase = phase
+        self._phase_time = 0.0
+        self._aligned_steps = 0
+
+    def _face_ball(self, view: EgoView) -> float:
+        return 4.0 * view.ball_bearing
+
+    def _approach(self, view: EgoView):
+        if view.ball is None:
+            return 0j, 2.0, 0.0  # look around for the ball
+        s = self.style
+        remaining = view.ball_gap - s.gap
+        if self._start_gap is None:
+            self._start_gap = max(view.ball_gap, 0.5)
+        if remaining < 0.03 and abs(view.ball_bearing) < 0.12 and abs(view.velocity) < 0.35:
+            self._enter("turn")
+            return self._turn(view)
+        speed = min(s.approach_speed, math.sqrt(2.0 * s.braking * max(remaining, 0.0)))
+        bend = s.curvature * min(1.0, max(remaining, 0.0) / self._start_gap)
+        velocity = cmath.rect(speed, view.ball_bearing + bend)
+        return velocity, self._face_ball(view), 0.0
+
+    def _misalignment(self, view: EgoView) -> float | None:
+        target = self.target(view)
+        if target is None or view.ball is None:
+            return None
+        return float(wrap_angle(cmath.phase(target) - view.ball_bearing))
+
+    def _turn(self, view: EgoView):
+        delta = self._misalignment(view)
+        if delta is None:
+            return 0j, self._face_ball(view) if view.ball is not None else 2.0, 0.0
+        s = self.style
+        if view.ball_gap - s.gap > 0.25:
+            self._enter("approach")  # the ball got away: approach again
+            return self._approach(view)
+        self._aligned_steps = self._aligned_steps + 1 if abs(delta) < s.tolerance else 0
+        if self._aligned_steps >= 2:
+            self._enter("dribble" if self.dribble else "kick")
+            return self._dribble(view) if self.dribble else self._kick(view)
+        tangential = min(s.orbit_speed, 0.3 + 2.0 * abs(delta)) * (-1.0 if delta > 0 else 1.0)
+        radial = 2.0 * (view.ball_gap - s.gap)
+        centre = abs(view.ball)
+        turn = -tangential / centre + self._face_ball(view)
+        return complex(radial, tangential), turn, 0.0
+
+    def _dribble(self, view: EgoView):
+        delta = self._misalignment(view)
+        if delta is None:
+            return 0j, 0.0, 0.0
+        s = self.style
+        if self._phase_time >= s.dribble_time:
+            self._enter("kick")
+            return self._kick(view)
+        velocity = complex(s.dribble_speed, -1.5 * delta)
+        return velocity, self._face_ball(view) + 2.0 * delta, 0.0
+
+    def _kick(self, view: EgoView):
+        if self._kick_fired:
+            self._enter("after")
+            return self._after(view)
+        delta = self._misalignment(view)
+        if delta is None:
+            return 0j, 0.0, 0.0
+        r = self.config.robot
+        in_zone = (
+            view.ball_gap <= r.kick_zone_depth - 0.02
+            and abs(view.ball_bearing) < r.kick_zone_half_angle - 0.1
+        )
+        target = self.target(view)
+        if in_zone and view.kick_ready and abs(cmath.phase(target)) < self.style.tolerance + 0.02:
+            self._kick_fired = True  # the label of this step stays "kick"; "after" follows
+            return 0j, 0.0, self.kick_power(view, target)
+        if view.ball_gap - self.style.gap > 0.25:
+            self._enter("approach")
+            return self._approach(view)
+        # creep onto the ball while keeping the target straight ahead
+        velocity = complex(0.25, -1.5 * delta)
+        return velocity, 3.0 * cmath.phase(target), 0.0
+
+    def _after(self, view: EgoView):
+        return 0j, (2.0 * view.ball_bearing if view.ball is not None else 0.0), 0.0
+
+
+class PassPolicy(BallToTarget):
+    """Pass to the receiver; the ball should arrive at `Style.arrival_speed`."""
+
+    def __init__(
+        self, agent: str = "passer", config: SoccerConfig | None = None, receiver: str = "receiver"
+    ):
+        self.receiver = receiver
+        super().__init__(agent, config)
+
+    def target(self, view: EgoView) -> complex | None:
+        return view.robots.get(self.receiver)
+
+    def kick_power(self, view: EgoView, target: complex) -> float:
+        c = self.config
+        travel = max(abs(target - view.ball) - c.robot.radius - c.ball.radius, 0.0)
+        speed = math.sqrt(self.style.arrival_speed**2 + 2.0 * c.ball.rolling_deceleration * travel)
+        return min(speed / c.robot.max_kick_speed, 1.0)
+
+
+class ShootPolicy(BallToTarget):
+    """Shoot into the opponent goal, aiming `Style.aim` metres off the centre of the mouth."""
+
+    phases = ("approach", "turn", "kick", "after")
+    dribble = False
+
+    def target(self, view: EgoView) -> complex | None:
+        goal, own = view.goals.get("opponent_goal"), view.goals.get("own_goal")
+        if goal is None or own is None:
+            return goal
+        along_line = (goal - own) / abs(goal - own) * 1j  # the goal line's direction
+        return goal + self.style.aim * along_line
+
+    def kick_power(self, view: EgoView, target: complex) -> float:
+        return self.style.power

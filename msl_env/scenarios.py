@@ -1,0 +1,226 @@
+"""Scenarios: where an episode starts, which result it rewards, and when it ends.
+
+=========  ======================================================  ==============================
+scenario   start (all ranges uniform, world frame, +x = attack)    success (team reward +1, ends)
+=========  ======================================================  ==============================
+``pass``   ball x in [-5, 3], y in [-3.5, 3.5]; passer 1.5-3.5 m   the receiver has the ball under
+           from the ball in any direction, heading within 90 deg   control (``ball_received``)
+           of the ball; receiver 3.5-6.5 m from the ball, at       after another robot kicked it
+           least 30 deg away from the passer's side, facing the
+           ball; observer 2.5-6 m from the ball facing the play
+``shoot``  ball x in [0, 5.5], y in [-3.5, 3.5] (3.5-9 m from      the ball crosses the opponent
+           the goal); passer 1.5-3.5 m from the ball; receiver     goal line between the posts
+           and observer 2.5-6 m from the ball, clear of the shot   (``goal``)
+``free``   ball and robots anywhere on the field                   none (never terminates)
+=========  ======================================================  ==============================
+
+In ``pass`` and ``shoot`` the episode also ends (without reward) when the ball leaves the
+playing area or enters a goal that is not the result. Every robot keeps 1 m (centre to centre)
+from the others and from the ball, and stays 0.5 m inside the field lines; the observer is kept at
+least 1 m from the lines of play (ball to receiver, ball to goal, passer to ball) so it is never
+in the way. Rejection sampling draws these configurations.
+
+`reset(options=...)` accepts ``{"scenario": name, "poses": {agent: (x, y, heading)},
+"ball": (x, y[, vx, vy]), "absent": [agent, ...]}``; fixed poses are used as given, the rest are
+sampled. An absent robot is not in the physics, not in `agents`, and never seen.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from msl_env.config import SoccerConfig
+from msl_env.geometry import wrap_angle
+from msl_env.layout import AGENTS
+
+SCENARIOS: tuple[str, ...] = ("pass", "shoot", "free")
+_OPTION_KEYS = frozenset({"scenario", "poses", "ball", "absent"})
+_MAX_TRIES = 10_000
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """A fully resolved start: scenario, poses (n, 3), ball (4,), and which robots take part."""
+
+    scenario: str
+    poses: np.ndarray
+    ball: np.ndarray
+    present: tuple[bool, ...]
+
+
+def check_scenario(name: str) -> str:
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; choose one of {SCENARIOS}")
+    return name
+
+
+def resolve_options(
+    options: Mapping[str, Any] | None,
+    default_scenario: str,
+    config: SoccerConfig,
+    rng: np.random.Generator,
+) -> EpisodeSpec:
+    """Validate `reset` options and sample whatever they leave open."""
+    options = dict(options or {})
+    unknown = set(options) - _OPTION_KEYS
+    if unknown:  # a warning, not an error: generic tools (PettingZoo's API test) pass their own
+        warnings.warn(
+            f"ignoring unknown reset options {sorted(unknown)}; known: {sorted(_OPTION_KEYS)}",
+            stacklevel=3,
+        )
+    scenario = check_scenario(options.get("scenario", default_scenario))
+    absent = tuple(options.get("absent", ()))
+    for agent in absent:
+        if agent not in AGENTS:
+            raise ValueError(f"unknown agent {agent!r} in options['absent']; agents are {AGENTS}")
+    present = tuple(a not in absent for a in AGENTS)
+    fixed_poses = {a: _check_pose(a, p, config) for a, p in dict(options.get("poses", {})).items()}
+    fixed_ball = _check_ball(options["ball"], config) if "ball" in options else None
+    poses, ball = _sample(scenario, config, rng, fixed_poses, fixed_ball)
+    return EpisodeSpec(scenario, poses, ball, present)
+
+
+def _check_pose(agent: str, pose: Any, config: SoccerConfig) -> np.ndarray:
+    if agent not in AGENTS:
+        raise ValueError(f"unknown agent {agent!r} in options['poses']; agents are {AGENTS}")
+    arr = np.asarray(pose, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(
+            f"pose of {agent!r} must be 3 finite numbers (x, y, heading), got {pose!r}"
+        )
+    _check_inside(f"pose of {agent!r}", arr[:2], config, config.robot.radius)
+    return arr
+
+
+def _check_ball(ball: Any, config: SoccerConfig) -> np.ndarray:
+    arr = np.asarray(ball, dtype=float)
+    if arr.shape not in ((2,), (4,)) or not np.all(np.isfinite(arr)):
+        raise ValueError(
+            f"options['ball'] must be 2 or 4 finite numbers (x, y[, vx, vy]), got {ball!r}"
+        )
+    _check_inside("options['ball']", arr[:2], config, config.ball.radius)
+    return np.concatenate([arr, np.zeros(4 - arr.size)])
+
+
+def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float) -> None:
+    f = config.field
+    lim_x, lim_y = f.half_length + f.margin - radius, f.half_width + f.margin - radius
+    if abs(xy[0]) > lim_x or abs(xy[1]) > lim_y:
+        raise ValueError(
+            f"{what} at {tuple(xy)} is outside the walls (|x| <= {lim_x}, |y| <= {lim_y})"
+        )
+
+
+def _uniform_around(rng: np.random.Generator, centre: np.ndarray, r_min: float, r_max: float):
+    direction = rng.uniform(-math.pi, math.pi)
+    radius = rng.uniform(r_min, r_max)
+    return centre + radius * np.array([math.cos(direction), math.sin(direction)]), direction
+
+
+def _facing(src: np.ndarray, dst: np.ndarray) -> float:
+    d = dst - src
+    return math.atan2(d[1], d[0])
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def _sample(
+    scenario: str,
+    config: SoccerConfig,
+    rng: np.random.Generator,
+    fixed: dict[str, np.ndarray],
+    fixed_ball: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    f = config.field
+    for _ in range(_MAX_TRIES):
+        ball = fixed_ball if fixed_ball is not None else _sample_ball(scenario, f, rng)
+        b = ball[:2]
+        poses = {}
+        passer, _ = _uniform_around(rng, b, 1.5, 3.5)
+        poses["passer"] = np.array([*passer, _facing(passer, b) + rng.uniform(-0.5, 0.5) * math.pi])
+        if scenario == "pass":
+            receiver, direction = _uniform_around(rng, b, 3.5, 6.5)
+            away = abs(wrap_angle(direction - _facing(b, passer)))
+            if away < math.radians(30):
+                continue
+        else:
+            receiver, _ = _uniform_around(rng, b, 2.5, 6.0)
+        poses["receiver"] = np.array([*receiver, _facing(receiver, b) + rng.uniform(-0.3, 0.3)])
+        observer, _ = _uniform_around(rng, b, 2.5, 6.0)
+        centre = (b + passer) / 2.0
+        poses["observer"] = np.array(
+            [*observer, _facing(observer, centre) + rng.uniform(-0.5, 0.5)]
+        )
+        if scenario == "free":
+            for agent in AGENTS:
+                xy = rng.uniform(
+                    [-f.half_length + 0.5, -f.half_width + 0.5],
+                    [f.half_length - 0.5, f.half_width - 0.5],
+                )
+                poses[agent] = np.array([*xy, rng.uniform(-math.pi, math.pi)])
+        poses.update(fixed)
+        stacked = np.stack([poses[a] for a in AGENTS])
+        if _valid(scenario, stacked, b, config, fixed):
+            stacked[:, 2] = wrap_angle(stacked[:, 2])
+            return stacked, ball
+    raise ValueError(
+        f"could not sample a valid {scenario!r} start in {_MAX_TRIES} tries with the fixed poses "
+        f"{ {a: tuple(p) for a, p in fixed.items()} } and ball {fixed_ball}"
+    )
+
+
+def _sample_ball(scenario: str, f, rng: np.random.Generator) -> np.ndarray:
+    if scenario == "pass":
+        xy = rng.uniform([-5.0, -3.5], [3.0, 3.5])
+    elif scenario == "shoot":
+        xy = rng.uniform([0.0, -3.5], [5.5, 3.5])
+    else:
+        xy = rng.uniform(
+            [-f.half_length + 0.5, -f.half_width + 0.5], [f.half_length - 0.5, f.half_width - 0.5]
+        )
+    return np.array([xy[0], xy[1], 0.0, 0.0])
+
+
+def _valid(
+    scenario: str, poses: np.ndarray, ball: np.ndarray, config: SoccerConfig, fixed: dict
+) -> bool:
+    f = config.field
+    inside = (np.abs(poses[:, 0]) <= f.half_length - 0.5) & (
+        np.abs(poses[:, 1]) <= f.half_width - 0.5
+    )
+    sampled = np.array([a not in fixed for a in AGENTS])
+    if not np.all(inside | ~sampled):
+        return False
+    xy = poses[:, :2]
+    gaps = np.linalg.norm(xy[:, None] - xy[None], axis=-1) + np.eye(len(AGENTS)) * 10
+    if np.any((gaps < 1.0) & (sampled[:, None] | sampled[None, :])):
+        return False
+    to_ball = np.linalg.norm(xy - ball, axis=1)
+    if np.any((to_ball < 1.0) & sampled):
+        return False
+    if scenario == "free" or "observer" in fixed:
+        return True
+    observer = xy[AGENTS.index("observer")]
+    passer = xy[AGENTS.index("passer")]
+    lanes = [(passer, ball)]
+    if scenario == "pass":
+        lanes.append((ball, xy[AGENTS.index("receiver")]))
+    else:
+        goal = np.array([f.half_length, 0.0])
+        lanes.append((ball, goal))
+        if (
+            "receiver" not in fixed
+            and _segment_distance(xy[AGENTS.index("receiver")], ball, goal) < 1.5
+        ):
+            return False
+    return all(_segment_distance(observer, a, b) >= 1.0 for a, b in lanes)
