@@ -5,9 +5,11 @@ Registered policies: ``pass`` and ``shoot`` (the passer's behaviours), ``receive
 `reset(seed)`, `act(observation)`, `phase` and `phases` can stand in; pass ``"module:Class"``.
 """
 
+from demonstrators.dataset import DatasetError, DemonstrationSet, Episode
 from demonstrators.idle import IdlePolicy
 from demonstrators.kicking import BallToTarget, PassPolicy, ShootPolicy
 from demonstrators.policy import Policy, make_policy, register_policy, registered_policies
+from demonstrators.recorder import record
 from demonstrators.supporting import ReceivePolicy, WatchPolicy
 
 register_policy("pass", lambda agent: PassPolicy(agent))
@@ -18,6 +20,9 @@ register_policy("idle", lambda agent: IdlePolicy(agent))
 
 __all__ = [
     "BallToTarget",
+    "DatasetError",
+    "DemonstrationSet",
+    "Episode",
     "IdlePolicy",
     "PassPolicy",
     "Policy",
@@ -25,6 +30,7 @@ __all__ = [
     "ShootPolicy",
     "WatchPolicy",
     "make_policy",
+    "record",
     "register_policy",
     "registered_policies",
 ]

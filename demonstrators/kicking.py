@@ -3,19 +3,24 @@
 Both behaviours share one controller, `BallToTarget`, and differ only in where the ball should go
 and how hard it is kicked:
 
-- `PassPolicy` (phases ``approach, turn, dribble, kick, after``): the target is the receiver; the
-  kick speed is chosen so the ball arrives at the receiver at a gentle speed, from the rolling
-  deceleration of the ball.
-- `ShootPolicy` (phases ``approach, turn, kick, after``): the target is a point inside the
+- `PassPolicy` (phases ``wait, approach, turn, dribble, kick, after``): the target is the
+  receiver; the kick speed is chosen so the ball arrives at the receiver at a gentle speed, from
+  the rolling deceleration of the ball.
+- `ShootPolicy` (phases ``wait, approach, turn, kick, after``): the target is a point inside the
   opponent goal mouth, offset from the centre (never the centre every time); kicked hard.
 
-The controller acts on the agent's own noisy observation only. **Approach**: drive to the ball
-while facing it, along a path that curves (random curvature) and straightens near the ball,
-decelerating to stop a few centimetres from it. **Turn**: orbit the ball at that gap, facing it,
-until the target lines up behind the ball (the angle between ball and target directions is
-within a tolerance). **Dribble**: push the ball briefly towards the target. **Kick**: fire as soon
-as the ball sits in the kick zone and the target is straight ahead. **After**: stop and watch
-the ball.
+The controller acts on the agent's own noisy observation only.
+
+- **Wait**: stand still for a moment, as a demonstration starts on a signal (so the observer
+  sees the start of the motion).
+- **Approach**: drive to the ball along a path that curves (random curvature) and straightens
+  near the ball, decelerating to stop a few centimetres from it; keep the initial heading until
+  about 1 m from the ball, then turn towards it so as to face it squarely on arrival.
+- **Turn**: orbit the ball at that gap, keeping it at the kicker, until the target lines up
+  behind the ball (the angle between ball and target directions is within a tolerance).
+- **Dribble**: push the ball briefly towards the target.
+- **Kick**: fire as soon as the ball sits in the kick zone and the target is straight ahead.
+- **After**: stop and watch the ball.
 
 Every episode draws its own style (documented ranges in `Style`) so 41 demonstrations are 41
 different trajectories: approach speed, curvature and braking, stopping gap, orbit speed,
@@ -39,6 +44,7 @@ from msl_env.geometry import wrap_angle
 class Style:
     """One episode's way of playing, drawn uniformly from the ranges in `draw`."""
 
+    start_delay: float
     approach_speed: float
     curvature: float
     braking: float
@@ -54,6 +60,7 @@ class Style:
     @classmethod
     def draw(cls, rng: np.random.Generator) -> Style:
         return cls(
+            start_delay=rng.uniform(0.5, 1.0),  # s standing still before the play starts
             approach_speed=rng.uniform(1.2, 2.0),  # m/s
             curvature=rng.uniform(-0.7, 0.7),  # rad of initial heading offset
             braking=rng.uniform(1.2, 1.8),  # m/s^2 planned deceleration
@@ -71,7 +78,7 @@ class Style:
 class BallToTarget:
     """Approach, turn around the ball until the target lines up, optionally dribble, kick."""
 
-    phases: tuple[str, ...] = ("approach", "turn", "dribble", "kick", "after")
+    phases: tuple[str, ...] = ("wait", "approach", "turn", "dribble", "kick", "after")
     dribble = True
 
     def __init__(self, agent: str = "passer", config: SoccerConfig | None = None):
@@ -87,6 +94,7 @@ class BallToTarget:
         self._phase_time = 0.0
         self._aligned_steps = 0
         self._start_gap: float | None = None
+        self._start_bearing = 0.0
         self._kick_fired = False
 
     # --------------------------------------------------------------- what differs per behaviour
@@ -100,6 +108,7 @@ class BallToTarget:
     def act(self, observation: np.ndarray) -> np.ndarray:
         view = self.reader.read(observation)
         handler = {
+            "wait": self._wait,
             "approach": self._approach,
             "turn": self._turn,
             "dribble": self._dribble,
@@ -118,6 +127,12 @@ class BallToTarget:
     def _face_ball(self, view: EgoView) -> float:
         return 4.0 * view.ball_bearing
 
+    def _wait(self, view: EgoView):
+        if self._phase_time >= self.style.start_delay:
+            self._enter("approach")
+            return self._approach(view)
+        return 0j, 0.0, 0.0
+
     def _approach(self, view: EgoView):
         if view.ball is None:
             return 0j, 2.0, 0.0  # look around for the ball
@@ -125,13 +140,16 @@ class BallToTarget:
         remaining = view.ball_gap - s.gap
         if self._start_gap is None:
             self._start_gap = max(view.ball_gap, 0.5)
+            self._start_bearing = view.ball_bearing
         if remaining < 0.03 and abs(view.ball_bearing) < 0.12 and abs(view.velocity) < 0.35:
             self._enter("turn")
             return self._turn(view)
+        progress = min(1.0, max(remaining, 0.0) / self._start_gap)  # 1 at the start, 0 at the ball
         speed = min(s.approach_speed, math.sqrt(2.0 * s.braking * max(remaining, 0.0)))
-        bend = s.curvature * min(1.0, max(remaining, 0.0) / self._start_gap)
-        velocity = cmath.rect(speed, view.ball_bearing + bend)
-        return velocity, self._face_ball(view), 0.0
+        velocity = cmath.rect(speed, view.ball_bearing + s.curvature * progress)
+        # keep the initial heading until 1 m from the ball, then turn to face it on arrival
+        allowed = self._start_bearing * min(1.0, max(remaining, 0.0) / 1.0)
+        return velocity, 3.0 * (view.ball_bearing - allowed), 0.0
 
     def _misalignment(self, view: EgoView) -> float | None:
         target = self.target(view)
@@ -146,16 +164,18 @@ class BallToTarget:
         s = self.style
         if view.ball_gap - s.gap > 0.25:
             self._enter("approach")  # the ball got away: approach again
+            self._start_gap = None
             return self._approach(view)
         self._aligned_steps = self._aligned_steps + 1 if abs(delta) < s.tolerance else 0
         if self._aligned_steps >= 2:
             self._enter("dribble" if self.dribble else "kick")
             return self._dribble(view) if self.dribble else self._kick(view)
+        # circle the ball at the gap, keeping it at the kicker
         tangential = min(s.orbit_speed, 0.3 + 2.0 * abs(delta)) * (-1.0 if delta > 0 else 1.0)
         radial = 2.0 * (view.ball_gap - s.gap)
-        centre = abs(view.ball)
-        turn = -tangential / centre + self._face_ball(view)
-        return complex(radial, tangential), turn, 0.0
+        velocity = cmath.rect(1.0, view.ball_bearing) * complex(radial, tangential)
+        turn = -tangential / abs(view.ball) + self._face_ball(view)
+        return velocity, turn, 0.0
 
     def _dribble(self, view: EgoView):
         delta = self._misalignment(view)
@@ -217,7 +237,7 @@ class PassPolicy(BallToTarget):
 class ShootPolicy(BallToTarget):
     """Shoot into the opponent goal, aiming `Style.aim` metres off the centre of the mouth."""
 
-    phases = ("approach", "turn", "kick", "after")
+    phases = ("wait", "approach", "turn", "kick", "after")
     dribble = False
 
     def target(self, view: EgoView) -> complex | None:

@@ -1,0 +1,175 @@
+"""Cost of the degree of attention: online, batch and a naive per-window fit, in one run.
+
+Synthetic observation data shaped like the paper's passing experiment: 41 episodes of 300
+samples (15 s at 20 Hz) of 11 state variables, piecewise linear with random kinks, white
+measurement noise, some variables angular (wrapped to (-pi, pi]) and occlusion gaps (NaN).
+Measured on the same data:
+
+- online: :class:`learner.attention.OnlineAttention`, one ``update`` per sample;
+- batch: :func:`learner.attention.degree_of_attention`, one call per episode;
+- naive: every window of every variable fitted with ``np.polyfit(t, x, 1, cov=True)``, angles
+  unwrapped with ``np.unwrap`` per NaN-separated run, windows with a NaN skipped.
+
+Prints times, the ratios naive/batch and naive/online, and whether the naive sigma^2 and A equal
+ours to 1e-9. Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Callable
+from typing import TypeVar
+
+import numpy as np
+
+from learner.attention import (
+    AttentionConfig,
+    AttentionTrace,
+    OnlineAttention,
+    degree_of_attention,
+)
+from learner.noise_scale import normalisation_scale, robust_noise_std
+
+T = TypeVar("T")
+
+
+def synthetic_episode(
+    rng: np.random.Generator, length: int, n_vars: int, angular: np.ndarray
+) -> np.ndarray:
+    """Piecewise-linear tracks with 3-6 kinks, noise 0.01-0.1, angles wrapped, 0-3 gaps."""
+    x = np.empty((length, n_vars))
+    t = np.arange(length)
+    for m in range(n_vars):
+        kinks = np.sort(rng.choice(np.arange(20, length - 20), rng.integers(3, 7), replace=False))
+        knots = np.r_[0, kinks, length - 1]
+        levels = np.cumsum(rng.normal(0, 2.0, knots.size))
+        x[:, m] = np.interp(t, knots, levels) + rng.normal(0, rng.uniform(0.01, 0.1), length)
+        for _ in range(rng.integers(0, 4)):
+            start = int(rng.integers(0, length - 20))
+            x[start : start + int(rng.integers(1, 20)), m] = np.nan
+    x[:, angular] = np.angle(np.exp(1j * x[:, angular]))
+    return x
+
+
+def naive_sigma2(x: np.ndarray, config: AttentionConfig, angular: np.ndarray) -> np.ndarray:
+    """sigma^2 of eq. 4 by np.polyfit(cov=True) on every complete window of every variable."""
+    u = x.copy()
+    for m in np.flatnonzero(angular):
+        valid = ~np.isnan(x[:, m])
+        edges = np.flatnonzero(np.diff(np.r_[0, valid.astype(int), 0]))
+        for start, stop in zip(edges[::2], edges[1::2], strict=True):
+            u[start:stop, m] = np.unwrap(x[start:stop, m])
+    n = config.window
+    times = config.times
+    out = np.full(x.shape, np.nan)
+    for end in range(n - 1, x.shape[0]):
+        for m in range(x.shape[1]):
+            w = u[end - n + 1 : end + 1, m]
+            if np.isnan(w).any():
+                continue
+            _, cov = np.polyfit(times, w, 1, cov=True)
+            out[end, m] = np.hypot(cov[0, 0], cov[1, 1])
+    return out
+
+
+def naive_attention(sigma2: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Eqs. 3 and 5 written out per sample and variable."""
+    a = np.zeros(sigma2.shape[0])
+    for t in range(1, sigma2.shape[0]):
+        for m in range(sigma2.shape[1]):
+            now, prev = sigma2[t, m], sigma2[t - 1, m]
+            if np.isnan(now) or np.isnan(prev):
+                continue
+            r_now = 1 - now / scale[m] ** 2 if now < scale[m] ** 2 else 0.0
+            r_prev = 1 - prev / scale[m] ** 2 if prev < scale[m] ** 2 else 0.0
+            a[t] += abs(r_now - r_prev)
+    return a
+
+
+def best_of(repeat: int, fn: Callable[[], T]) -> tuple[float, T]:
+    """Shortest wall time of ``repeat`` calls (the machine may be shared) and the last result."""
+    best = math.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--episodes", type=int, default=41)
+    parser.add_argument("--length", type=int, default=300, help="samples per episode")
+    parser.add_argument("--vars", type=int, default=11, help="state variables M")
+    parser.add_argument("--window", type=int, default=AttentionConfig.window)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeat", type=int, default=3, help="best of R runs (online, batch)")
+    args = parser.parse_args()
+
+    config = AttentionConfig(window=args.window)
+    rng = np.random.default_rng(args.seed)
+    angular = np.arange(args.vars) % 3 == 2
+    episodes = [
+        synthetic_episode(rng, args.length, args.vars, angular) for _ in range(args.episodes)
+    ]
+    separator = np.full((1, args.vars), np.nan)  # no second difference across episodes
+    joined = np.concatenate([row for ep in episodes for row in (ep, separator)])
+    scale = normalisation_scale(robust_noise_std(joined, angular))
+    n_samples = args.episodes * args.length
+    missing = np.mean([np.isnan(ep).mean() for ep in episodes])
+    print(
+        f"{args.episodes} episodes x {args.length} samples x {args.vars} variables "
+        f"({int(angular.sum())} angular), window {config.window}, {missing:.1%} of values missing"
+    )
+
+    def run_online() -> list[np.ndarray]:
+        attention = OnlineAttention(args.vars, config, scale, angular)
+        out = []
+        for ep in episodes:
+            attention.reset()
+            out.append(np.array([attention.update(row) for row in ep]))
+        return out
+
+    def run_batch() -> list[AttentionTrace]:
+        return [degree_of_attention(ep, config, scale, angular) for ep in episodes]
+
+    t_online, online_a = best_of(args.repeat, run_online)
+    t_batch, batch = best_of(args.repeat, run_batch)
+    start = time.perf_counter()
+    naive_s2 = [naive_sigma2(ep, config, angular) for ep in episodes]
+    t_fit = time.perf_counter() - start
+    naive_a = [naive_attention(s2, scale) for s2 in naive_s2]
+    t_naive = time.perf_counter() - start
+
+    per_sample = t_online / n_samples * 1e6
+    print(
+        f"online : {t_online:8.3f} s  {per_sample:7.2f} us/sample  "
+        f"{per_sample / args.vars:6.2f} us/sample/variable"
+    )
+    print(f"batch  : {t_batch:8.3f} s  {t_batch / n_samples * 1e6:7.2f} us/sample")
+    print(
+        f"naive  : {t_naive:8.3f} s  {t_naive / n_samples * 1e6:7.2f} us/sample  "
+        f"({t_fit:.3f} s of it in np.polyfit)"
+    )
+    print(f"ratio naive/batch  = {t_naive / t_batch:8.1f}")
+    print(f"ratio naive/online = {t_naive / t_online:8.1f}")
+
+    s2_ours = np.concatenate([tr.sigma2_raw for tr in batch])
+    s2_naive = np.concatenate(naive_s2)
+    same_nan = bool(np.array_equal(np.isnan(s2_ours), np.isnan(s2_naive)))
+    rel = np.nanmax(np.abs(s2_ours - s2_naive) / s2_naive)
+    a_ours, a_online, a_naive = (
+        np.concatenate(v) for v in ([tr.A for tr in batch], online_a, naive_a)
+    )
+    d_batch = np.abs(a_ours - a_naive).max()
+    d_online = np.abs(a_online - a_naive).max()
+    ok = same_nan and rel < 1e-9 and d_batch < 1e-9 and d_online < 1e-9
+    print(f"sigma^2 batch vs naive: same NaN pattern {same_nan}, max relative diff {rel:.1e}")
+    print(f"A max abs diff: batch vs naive {d_batch:.1e}, online vs naive {d_online:.1e}")
+    print(f"naive equals ours to 1e-9: {ok}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,130 @@
+"""Run demonstrations in `soccer_v0` and record what the observer saw (plus ground truth).
+
+`record("pass", episodes=41, seed=0)` plays 41 passes with the scripted passer, receiver and
+watching observer and returns a `DemonstrationSet`. Every episode's environment seed and policy
+seeds derive from `seed` through `numpy.random.SeedSequence`, so the same arguments always give
+the same data set, and any episode can be replayed alone from its stored seeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from demonstrators.dataset import DemonstrationSet
+from demonstrators.policy import Policy, make_policy
+from msl_env import AGENTS, SoccerConfig, observation_layout, state_layout
+from msl_env.events import EVENT_NAMES
+from msl_env.scenarios import SCENARIOS
+
+DEFAULT_CAST: dict[str, dict[str, str]] = {
+    "pass": {"passer": "pass", "receiver": "receive", "observer": "watch"},
+    "shoot": {"passer": "shoot", "receiver": "idle", "observer": "watch"},
+}
+"""Which registered policy plays each agent, per behaviour."""
+
+
+def default_cast(behavior: str) -> dict[str, str]:
+    """The policies that act out `behavior`; unknown behaviours get idle partners and a watcher."""
+    return dict(DEFAULT_CAST.get(behavior, {"receiver": "idle", "observer": "watch"}))
+
+
+def record(
+    behavior: str,
+    episodes: int = 41,
+    seed: int = 0,
+    demonstrator: str | None = None,
+    cast: Mapping[str, str] | None = None,
+    scenario: str | None = None,
+    config: SoccerConfig | None = None,
+    max_cycles: int | None = None,
+    on_episode: Callable[[int], None] | None = None,
+) -> DemonstrationSet:
+    """Record `episodes` demonstrations of `behavior`.
+
+    `demonstrator` (a registered policy name or ``module:Class``) plays the passer, overriding
+    the default for the behaviour; `cast` overrides any agent's policy. `scenario` defaults to the
+    behaviour's own scenario (``pass``/``shoot``) or ``free`` for a behaviour the env does not
+    know. `on_episode(i)` is called after each episode (progress bars)."""
+    if not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes must be a positive int, got {episodes!r}")
+    from msl_env import soccer_v0  # the env (and pymunk) only when recording
+
+    roles = default_cast(behavior)
+    if demonstrator is not None:
+        roles["passer"] = demonstrator
+    roles.update(cast or {})
+    if "passer" not in roles:
+        raise ValueError(f"no demonstrator for behaviour {behavior!r}: pass demonstrator=...")
+    scenario = scenario or (behavior if behavior in SCENARIOS else "free")
+    env = soccer_v0.parallel_env(scenario=scenario, config=config, max_cycles=max_cycles)
+    policies: dict[str, Policy] = {a: make_policy(roles[a], a) for a in AGENTS}
+    phase_names = {a: list(p.phases) for a, p in policies.items()}
+
+    seeds = np.random.SeedSequence(seed).spawn(episodes)
+    env_seeds = np.array([s.generate_state(1, np.uint32)[0] for s in seeds], dtype=np.int64)
+    policy_seeds = np.array([s.generate_state(2, np.uint32)[1] for s in seeds], dtype=np.int64)
+    obs_rows, state_rows, event_rows = [], [], []
+    phase_rows: dict[str, list[int]] = {a: [] for a in AGENTS}
+    starts, success = [0], []
+    for i in range(episodes):
+        obs, _ = env.reset(seed=int(env_seeds[i]))
+        for k, agent in enumerate(AGENTS):
+            policies[agent].reset(seed=int(policy_seeds[i]) + k)
+        events = np.zeros(len(EVENT_NAMES), dtype=bool)
+        last_phase = {}
+        done = False
+        while True:
+            obs_rows.append(obs["observer"])
+            state_rows.append(env.state())
+            event_rows.append(events)
+            if done:
+                for agent in AGENTS:
+                    phase_rows[agent].append(last_phase[agent])
+                break
+            actions = {a: policies[a].act(obs[a]) for a in env.agents}
+            for agent in AGENTS:
+                last_phase[agent] = _phase_index(policies[agent], phase_names[agent])
+                phase_rows[agent].append(last_phase[agent])
+            obs, _, _terminations, _truncations, infos = env.step(actions)
+            events = np.array([infos["observer"][e] for e in EVENT_NAMES], dtype=bool)
+            done = not env.agents
+        success.append(bool(events[EVENT_NAMES.index("success")]))
+        starts.append(len(obs_rows))
+        if on_episode is not None:
+            on_episode(i)
+    env.close()
+
+    metadata = {
+        "behavior": behavior,
+        "scenario": scenario,
+        "seed": seed,
+        "policies": roles,
+        "phase_names": phase_names,
+        "observer_fields": list(observation_layout("observer").names),
+        "state_fields": list(state_layout().names),
+        "event_names": list(EVENT_NAMES),
+        "env_config": env.config.to_dict(),
+        "dt": env.config.dt,
+    }
+    return DemonstrationSet(
+        observations=np.asarray(obs_rows, dtype=np.float32),
+        states=np.asarray(state_rows, dtype=np.float32),
+        phases={a: np.asarray(r, dtype=np.int16) for a, r in phase_rows.items()},
+        events=np.asarray(event_rows, dtype=bool),
+        starts=np.asarray(starts, dtype=np.int64),
+        env_seeds=env_seeds,
+        policy_seeds=policy_seeds,
+        success=np.asarray(success, dtype=bool),
+        metadata=metadata,
+    )
+
+
+def _phase_index(policy: Policy, names: list[str]) -> int:
+    try:
+        return names.index(policy.phase)
+    except ValueError:
+        raise ValueError(
+            f"{type(policy).__name__} reported phase {policy.phase!r}, not in its phases {names}"
+        ) from None

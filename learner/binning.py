@@ -1,0 +1,104 @@
+"""Fixed bins of every feature and the candidate state spaces built from them.
+
+Bins are fixed in advance (not fitted to the data) so the histograms H1 and H2 can be updated
+one sample at a time while the observer watches, and so the same state falls in the same bin in
+every demonstration:
+
+- angles: 16 sectors of 22.5 degrees, one centred on 0 (``ball and receiver line up`` is a bin);
+- distances: doubling widths from 0.1 m (``[<0.1, 0.1-0.2, 0.2-0.4, ..., 3.2-6.4, >6.4]``), fine
+  where contact matters and coarse far away, as a camera's resolution is;
+- speeds: doubling widths from 0.25 m/s.
+
+A candidate state space is a tuple of 1 to 3 feature names; its joint bin index is the mixed-radix
+number of the per-feature bins (-1 where a feature is unobserved).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from learner.features import FEATURES, KIND, feature_index
+
+ANGLE_BINS = 16
+EDGES: dict[str, np.ndarray] = {
+    "angle": np.pi / ANGLE_BINS * np.arange(-ANGLE_BINS + 1, ANGLE_BINS, 2),
+    "distance": np.array([0.1, 0.2, 0.4, 0.8, 1.6, 3.2, 6.4]),
+    "speed": np.array([0.25, 0.5, 1.0, 2.0, 4.0]),
+}
+"""Inner bin edges per kind of feature; the outer bins are open (angles wrap into the first)."""
+
+
+def n_bins(name: str) -> int:
+    edges = EDGES[KIND[name]]
+    return len(edges) if KIND[name] == "angle" else len(edges) + 1
+
+
+def bin_indices(features: np.ndarray, names: tuple[str, ...] = FEATURES) -> np.ndarray:
+    """(T, len(names)) int16 bin of every value; -1 where the value is NaN."""
+    out = np.empty(features.shape, dtype=np.int16)
+    for m, name in enumerate(names):
+        col = features[:, m]
+        idx = np.digitize(col, EDGES[KIND[name]])
+        if KIND[name] == "angle":
+            idx = idx % ANGLE_BINS  # the sector around +-pi is one bin
+        out[:, m] = np.where(np.isnan(col), -1, idx)
+    return out
+
+
+def bin_centre(name: str, index: int) -> float:
+    """The middle of bin `index` of feature `name` (open outer bins: their inner edge)."""
+    edges = EDGES[KIND[name]]
+    if KIND[name] == "angle":
+        lo = edges[index - 1] if index > 0 else edges[-1] - 2 * np.pi
+        hi = edges[index] if index < len(edges) else edges[0] + 2 * np.pi
+        return float(np.angle(np.exp(1j * 0.5 * (lo + hi))))
+    if index == 0:
+        return float(edges[0] / 2)
+    if index == len(edges):
+        return float(edges[-1])
+    return float(0.5 * (edges[index - 1] + edges[index]))
+
+
+@dataclass(frozen=True)
+class CandidateSpaces:
+    """All subsets of 1..max_size of `variables`, with the mixed-radix layout of their bins."""
+
+    variables: tuple[str, ...]
+    max_size: int = 3
+
+    def __post_init__(self) -> None:
+        for name in self.variables:
+            feature_index(name)
+        if not 1 <= self.max_size <= 3:
+            raise ValueError(f"max_size must be 1, 2 or 3, got {self.max_size}")
+
+    @property
+    def spaces(self) -> list[tuple[str, ...]]:
+        return [
+            combo
+            for size in range(1, self.max_size + 1)
+            for combo in itertools.combinations(self.variables, size)
+        ]
+
+    def joint(self, bins: np.ndarray, space: tuple[str, ...]) -> tuple[np.ndarray, int]:
+        """Joint bin index (T,) of `space` from per-feature bins (T, len(FEATURES)) and the
+        number of joint bins; -1 where any of its features is unobserved."""
+        columns = [feature_index(n) for n in space]
+        sizes = [n_bins(n) for n in space]
+        strides = np.cumprod([1, *sizes[:-1]])
+        sub = bins[:, columns].astype(np.int64)
+        joint = sub @ strides
+        joint[(sub < 0).any(axis=1)] = -1
+        return joint, int(np.prod(sizes))
+
+    @staticmethod
+    def unravel(space: tuple[str, ...], index: int) -> tuple[int, ...]:
+        """Per-feature bins of joint bin `index` of `space`."""
+        out = []
+        for name in space:
+            index, b = divmod(index, n_bins(name))
+            out.append(b)
+        return tuple(out)

@@ -1,0 +1,143 @@
+"""A behaviour module's specification: plain data saying *what* the module achieves.
+
+A spec names its state space (feature variables), the goal state in it (a centre and a tolerance
+per variable, or ``arbitrary`` for a variable that belongs to the space but whose goal value does
+not matter: Table I's "distance to ball: arbitrary"), and how it was found (information, the
+thresholds used, the demonstrations, the behaviour). A trained module is a spec plus weights
+(`learner.modules`). Until a module is trained, `proxy_value` stands in for its state value in
+the suppression of attention: minus the normalised distance to the goal region, which rises
+wherever a learned value would (it is what the reward of the module pays for).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from learner.features import ANGULAR, feature_index
+from msl_env import wrap_angle
+
+SPEC_VERSION = 1
+
+
+@dataclass(frozen=True)
+class VariableGoal:
+    """One variable of a module's state space and its goal."""
+
+    name: str
+    centre: float | None
+    """Goal value (SI units); None when `arbitrary`."""
+    tolerance: float | None
+    """Half-width of the goal region around `centre`; None when `arbitrary`."""
+    scale: float
+    """Typical spread of the variable while watching (normalises the proxy value and inputs)."""
+
+    @property
+    def arbitrary(self) -> bool:
+        return self.centre is None
+
+    def __post_init__(self) -> None:
+        feature_index(self.name)
+        if (self.centre is None) != (self.tolerance is None):
+            raise ValueError(f"{self.name}: centre and tolerance must both be set or both None")
+        if self.tolerance is not None and not self.tolerance > 0:
+            raise ValueError(f"{self.name}: tolerance must be > 0, got {self.tolerance}")
+        if not self.scale > 0:
+            raise ValueError(f"{self.name}: scale must be > 0, got {self.scale}")
+
+    def error(self, values: np.ndarray) -> np.ndarray:
+        """Signed distance of `values` from the goal centre (wrapped for angles)."""
+        d = np.asarray(values, dtype=float) - self.centre
+        return wrap_angle(d) if self.name in ANGULAR else d
+
+
+@dataclass(frozen=True)
+class ModuleSpec:
+    name: str
+    variables: tuple[VariableGoal, ...]
+    behavior: str = ""
+    information: float = 0.0
+    """Bias-corrected mutual information (nats) that selected this space."""
+    recurrence: float = 0.0
+    """Share of the watched demonstrations that reached this goal at a remarkable point."""
+    thresholds: dict[str, float] = field(default_factory=dict)
+    """Thresholds used in the discovery (attention, information, recurrence)."""
+    episodes: int = 0
+    """Number of demonstrations watched when the module was made."""
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.variables:
+            raise ValueError(f"module {self.name!r} has no variables")
+        if all(v.arbitrary for v in self.variables):
+            raise ValueError(f"module {self.name!r} has no goal: every variable is arbitrary")
+
+    @property
+    def variable_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def columns(self) -> list[int]:
+        return [feature_index(v.name) for v in self.variables]
+
+    def in_goal(self, features: np.ndarray) -> np.ndarray:
+        """(T,) bool: every non-arbitrary variable within tolerance (False where unobserved)."""
+        f = np.atleast_2d(np.asarray(features, dtype=float))
+        ok = np.ones(len(f), dtype=bool)
+        for v, col in zip(self.variables, self.columns, strict=True):
+            if v.arbitrary:
+                continue
+            with np.errstate(invalid="ignore"):
+                ok &= np.abs(v.error(f[:, col])) <= v.tolerance
+        return ok
+
+    def goal_distance(self, features: np.ndarray) -> np.ndarray:
+        """(T,) normalised distance to the goal region: sum over goal variables of
+        max(0, |error| - tolerance) / scale; NaN where unobserved."""
+        f = np.atleast_2d(np.asarray(features, dtype=float))
+        total = np.zeros(len(f))
+        for v, col in zip(self.variables, self.columns, strict=True):
+            if not v.arbitrary:
+                total += np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0) / v.scale
+        return total
+
+    def proxy_value(self, features: np.ndarray) -> np.ndarray:
+        """Stand-in state value of an untrained module: minus `goal_distance`."""
+        return -self.goal_distance(features)
+
+    # the ValueModule protocol of learner.suppression
+    def value(self, features: np.ndarray) -> np.ndarray:
+        return self.proxy_value(features)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"spec_version": SPEC_VERSION, **asdict(self)}
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ModuleSpec:
+        data = dict(data)
+        version = data.pop("spec_version", None)
+        if version != SPEC_VERSION:
+            raise ValueError(
+                f"module spec version {version!r} is not {SPEC_VERSION} (this package's)"
+            )
+        try:
+            variables = tuple(VariableGoal(**v) for v in data.pop("variables"))
+            return cls(variables=variables, **data)
+        except (KeyError, TypeError) as err:
+            raise ValueError(f"not a module spec: {err}") from err
+
+    @classmethod
+    def from_json(cls, text: str) -> ModuleSpec:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"module spec is not valid JSON: {err}") from err
+        if not isinstance(data, dict):
+            raise ValueError("module spec JSON must be an object")
+        return cls.from_dict(data)
