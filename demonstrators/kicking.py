@@ -15,7 +15,9 @@ The controller acts on the agent's own noisy observation only.
   sees the start of the motion).
 - **Approach**: drive to the ball along a path that curves (random curvature) and straightens
   near the ball, decelerating to stop a few centimetres from it; keep the initial heading until
-  about 1 m from the ball, then turn towards it so as to face it squarely on arrival.
+  `TURN_IN` (0.6 m) from the ball, then turn towards it so as to face it squarely on arrival (as
+  the paper's demonstrators must have: its Table I makes "angle to ball 0" part of the approach's
+  goal, so the angle changed on the way in).
 - **Turn**: orbit the ball at that gap, keeping it at the kicker, until the target lines up
   behind the ball (the angle between ball and target directions is within a tolerance).
 - **Dribble**: push the ball briefly towards the target.
@@ -38,6 +40,9 @@ import numpy as np
 from demonstrators.ego import EgoReader, EgoView, command
 from msl_env import SoccerConfig
 from msl_env.geometry import wrap_angle
+
+TURN_IN = 0.6
+"""Distance (m) from the ball at which the approach starts turning to face it."""
 
 
 @dataclass(frozen=True)
@@ -147,8 +152,8 @@ class BallToTarget:
         progress = min(1.0, max(remaining, 0.0) / self._start_gap)  # 1 at the start, 0 at the ball
         speed = min(s.approach_speed, math.sqrt(2.0 * s.braking * max(remaining, 0.0)))
         velocity = cmath.rect(speed, view.ball_bearing + s.curvature * progress)
-        # keep the initial heading until 1 m from the ball, then turn to face it on arrival
-        allowed = self._start_bearing * min(1.0, max(remaining, 0.0) / 1.0)
+        # keep the initial heading until `TURN_IN` m from the ball, then turn to face it
+        allowed = self._start_bearing * min(1.0, max(remaining, 0.0) / TURN_IN)
         return velocity, 3.0 * (view.ball_bearing - allowed), 0.0
 
     def _misalignment(self, view: EgoView) -> float | None:

@@ -8,7 +8,8 @@ H2's most frequent bin. Three engineering choices make this robust; each is docu
 measured effect in docs/method.md:
 
 1. **Achievement.** A remarkable sample counts for a space only when its bin *in that space*
-   changed within the last attention window: the demonstrator has just arrived there. Without
+   changed within the last attention window and is still the same half a window later: the
+   demonstrator has just arrived there and stays (a state passed through is not a goal). Without
    it, every remarkable point while the demonstrator stays at the ball (the end of the turn, the
    kick) would also vote for "at the ball", the goal of the approach, and the turn's own goal
    would never stand out. It is the option view of a module: a segment *reaches* its goal.
@@ -144,14 +145,19 @@ class _Data:
         self.n_episodes = len(traces)
 
     def changed(self, joint: np.ndarray) -> np.ndarray:
-        """(T,) the joint bin (of smoothed values) differs from the one `window` samples earlier
-        in the episode."""
-        w = self.window
+        """(T,) the demonstrator has just *reached* this joint bin (of smoothed values): it
+        differs from the bin `window` samples earlier and is still the bin `window // 2` samples
+        later (a state passed through on the way elsewhere is not a goal)."""
+        w, h = self.window, self.window // 2
         out = np.zeros(len(joint), dtype=bool)
         for a, b in zip(self.starts[:-1], self.starts[1:], strict=True):
-            if b - a > w:
-                now, before = joint[a + w : b], joint[a : b - w]
-                out[a + w : b] = (now >= 0) & (before >= 0) & (now != before)
+            if b - a > w + h:
+                now, before, after = (
+                    joint[a + w : b - h],
+                    joint[a : b - w - h],
+                    joint[a + w + h : b],
+                )
+                out[a + w : b - h] = (now >= 0) & (before >= 0) & (now != before) & (after == now)
         return out
 
 

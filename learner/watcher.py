@@ -18,7 +18,8 @@ as after an occlusion gap, so the launch itself raises no attention, while the v
 not involve the ball (the demonstrator's relation to the receiver and the goal) keep reporting
 whatever the demonstrator itself does around the kick. The kick is recognised a few samples after
 the impulse (the ball's tracked speed must rise), so the online watcher finalises an episode's
-attention when the episode ends.
+attention when the episode ends. The window after a recognised kick (the ball in flight, the
+kicker coming to rest) is a consequence of the primitive and never counts as remarkable.
 
 `watch_set` analyses a whole recorded set (vectorised per episode); `Watcher` does the same one
 sample at a time and gives identical numbers (tested).
@@ -108,9 +109,19 @@ class EpisodeTrace:
         values, in_goal = value_traces(modules, self.features)
         return suppress(self.A, values, in_goal, config.suppression).A_hat
 
+    def after_kick(self, config: WatchConfig) -> np.ndarray:
+        """(T,) the attention window that follows a recognised kick: the ball is in flight and the
+        kicker comes to rest, consequences of the innate primitive rather than a sub-behaviour."""
+        out = np.zeros(len(self), dtype=bool)
+        for t in np.flatnonzero(self.kicks):
+            out[t : t + config.attention.window + 1] = True
+        return out
+
     def remarkable(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """(T,) bool: A_hat above the threshold while the demonstrator acts."""
-        return (self.suppressed(modules, config) > config.threshold) & self.acting
+        """(T,) bool: A_hat above the threshold while the demonstrator acts, outside the
+        window that follows a kick."""
+        above = self.suppressed(modules, config) > config.threshold
+        return above & self.acting & ~self.after_kick(config)
 
 
 def _gamma(calibration: RunningNoiseScale) -> np.ndarray:
