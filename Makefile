@@ -30,9 +30,17 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
-bench: $(STAMP)
-	$(VENV)/bin/pip install -q -e ".[bench]"
-	$(PY) bench/env_throughput.py
+# The benchmarks need mpe2, whose pygame-ce replaces pygame: they get a venv of their own.
+BENCH_VENV := .venv-bench
+$(BENCH_VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(BENCH_VENV)
+	$(BENCH_VENV)/bin/pip install -q "$(TORCH_SPEC)"
+	$(BENCH_VENV)/bin/pip install -q -e ".[dev,bench]"
+	$(BENCH_VENV)/bin/pip install -q --force-reinstall --no-deps pygame-ce
+	touch $(BENCH_VENV)/.installed
+
+bench: $(BENCH_VENV)/.installed
+	$(BENCH_VENV)/bin/python bench/env_throughput.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

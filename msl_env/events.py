@@ -60,15 +60,16 @@ def detect(
     config: SoccerConfig,
 ) -> dict[str, bool]:
     """Shared events of this step (everything but the per-agent ``kicked`` and ``success``)."""
-    region = ball_region(ball[:2], config)
+    bx, by, bvx, bvy = map(float, ball)  # Python floats: cheaper to compute with than numpy's
+    region = ball_region((bx, by), config)
     at_receiver = received = False
     if present[_RECEIVER]:
-        rx, ry, heading, vx, vy, _ = robots[_RECEIVER]
-        dx, dy = ball[0] - rx, ball[1] - ry
+        rx, ry, heading, vx, vy, _ = map(float, robots[_RECEIVER])
+        dx, dy = bx - rx, by - ry
         dist = math.hypot(dx, dy)
         at_receiver = dist - config.robot.radius - config.ball.radius <= RECEIVE_GAP
         in_front = dx * math.cos(heading) + dy * math.sin(heading) > 0.0
-        rel_speed = math.hypot(ball[2] - vx, ball[3] - vy)
+        rel_speed = math.hypot(bvx - vx, bvy - vy)
         received = at_receiver and in_front and rel_speed <= RECEIVE_SPEED
     return {
         "ball_kicked": bool(kicked_by),

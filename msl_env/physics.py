@@ -22,10 +22,13 @@ import numpy as np
 import pymunk
 
 from msl_env.config import SoccerConfig
-from msl_env.geometry import wrap_angle
+from msl_env.geometry import wrap_float
 
 BALL, ROBOT, WALL, POST, NET = 1, 2, 3, 4, 5
 """pymunk collision types of the world's shapes."""
+_set_velocity = pymunk.Body.velocity.fset
+"""`Body.velocity`'s setter, called directly in the sub-step loop: assigning the attribute goes
+through pymunk's `TypingAttrMixing.__setattr__` first, which costs as much as the setter itself."""
 
 
 class SoccerWorld:
@@ -51,7 +54,7 @@ class SoccerWorld:
             self.controls.append(control)
         self.ball = self._build_ball()
         self.kick_timer = np.zeros(len(robot_names))
-        self._command = np.zeros((len(robot_names), 3))
+        self._command = [(0.0, 0.0, 0.0)] * len(robot_names)
         self._substep_dt = config.dt / config.substeps
 
     # ----------------------------------------------------------------------------------- building
@@ -148,16 +151,19 @@ class SoccerWorld:
         self.space.reindex_shapes_for_body(self.ball)
 
     # ------------------------------------------------------------------------------------ control
-    def set_commands(self, commands: np.ndarray) -> None:
-        """Normalised body-frame commands (n, 3) in [-1, 1]: vx, vy, turn rate."""
+    def set_commands(self, commands) -> None:
+        """Normalised body-frame commands, one row per robot (an (n, 3+) array or nested lists)
+        in [-1, 1]: vx, vy, turn rate (further columns are ignored)."""
         r = self.config.robot
-        cmd = np.array(commands[:, :3], dtype=float)
-        norm = np.hypot(cmd[:, 0], cmd[:, 1])
-        over = norm > 1.0
-        cmd[over, :2] /= norm[over, None]
-        cmd[:, :2] *= r.max_speed
-        cmd[:, 2] *= r.max_turn_rate
-        self._command = cmd
+        rows = commands.tolist() if isinstance(commands, np.ndarray) else commands
+        scaled = []
+        for row in rows:
+            vx, vy, turn = row[0], row[1], row[2]
+            norm = abs(complex(vx, vy))  # C's hypot, as np.hypot (math.hypot rounds differently)
+            if norm > 1.0:
+                vx, vy = vx / norm, vy / norm
+            scaled.append((vx * r.max_speed, vy * r.max_speed, turn * r.max_turn_rate))
+        self._command = scaled
 
     def kick(self, index: int, power: float) -> bool:
         """Fire robot `index`'s kicker with `power` in (0, 1]; True when the ball was in the kick
@@ -181,18 +187,24 @@ class SoccerWorld:
 
     def step(self) -> None:
         """Advance one control step: `substeps` physics steps, re-aiming each robot's body-frame
-        command at its current heading before every sub-step."""
+        command at its current heading before every sub-step (a robot commanded to stand still
+        needs no re-aiming: its control body's velocity is zero whatever its heading)."""
         dt = self._substep_dt
-        commands = self._command.tolist()
         driven = []
-        for i in np.flatnonzero(self.present):
-            vx, vy, turn = commands[i]
-            self.controls[i].angular_velocity = turn
-            driven.append((self.robots[i], self.controls[i], vx, vy))
+        for robot, control, present, (vx, vy, turn) in zip(
+            self.robots, self.controls, self.present.tolist(), self._command, strict=True
+        ):
+            if present:
+                control.angular_velocity = turn
+                if vx == 0.0 and vy == 0.0:
+                    _set_velocity(control, (0.0, 0.0))
+                else:
+                    driven.append((robot, control, vx, vy))
         for _ in range(self.config.substeps):
             for body, control, vx, vy in driven:
-                c, s = math.cos(body.angle), math.sin(body.angle)
-                control.velocity = (c * vx - s * vy, s * vx + c * vy)
+                angle = body.angle
+                c, s = math.cos(angle), math.sin(angle)
+                _set_velocity(control, (c * vx - s * vy, s * vx + c * vy))
             self.space.step(dt)
         self.kick_timer = np.maximum(self.kick_timer - self.config.dt, 0.0)
 
@@ -200,11 +212,12 @@ class SoccerWorld:
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         """Robot states (n, 6: x, y, heading in (-pi, pi], vx, vy, turn rate; zeros when absent)
         and ball state (4: x, y, vx, vy)."""
-        robots = np.zeros((len(self.robots), 6))
-        for i, body in enumerate(self.robots):
-            if self.present[i]:
-                p, v = body.position, body.velocity
-                robots[i] = (p.x, p.y, body.angle, v.x, v.y, body.angular_velocity)
-        robots[:, 2] = wrap_angle(robots[:, 2])
-        p, v = self.ball.position, self.ball.velocity
-        return robots, np.array([p.x, p.y, v.x, v.y])
+        robots = []
+        for body, present in zip(self.robots, self.present.tolist(), strict=True):
+            if present:
+                (x, y), (vx, vy) = body.position, body.velocity
+                robots.append((x, y, wrap_float(body.angle), vx, vy, body.angular_velocity))
+            else:
+                robots.append((0.0,) * 6)
+        (x, y), (vx, vy) = self.ball.position, self.ball.velocity
+        return np.array(robots), np.array((x, y, vx, vy))

@@ -113,7 +113,7 @@ def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float
     lim_x, lim_y = f.half_length + f.margin - radius, f.half_width + f.margin - radius
     if abs(xy[0]) > lim_x or abs(xy[1]) > lim_y:
         raise ValueError(
-            f"{what} at {tuple(xy)} is outside the walls (|x| <= {lim_x}, |y| <= {lim_y})"
+            f"{what} at {tuple(xy.tolist())} is outside the walls (|x| <= {lim_x}, |y| <= {lim_y})"
         )
 
 
@@ -175,7 +175,7 @@ def _sample(
             return stacked, ball
     raise ValueError(
         f"could not sample a valid {scenario!r} start in {_MAX_TRIES} tries with the fixed poses "
-        f"{ {a: tuple(p) for a, p in fixed.items()} } and ball {fixed_ball}"
+        f"{ {a: tuple(p.tolist()) for a, p in fixed.items()} } and ball {fixed_ball}"
     )
 
 

@@ -7,15 +7,21 @@ absent from the episode, or occluded: its centre direction lies inside the silho
 robot. Partial occlusion still counts as seen, as a blob detector would report it. Occlusion and
 range use the true geometry; only the reported values are noisy.
 
-Everything is vectorised over (agent, object) pairs so one call costs a few dozen numpy ops.
+The camera has 3 observers and 6 objects: at that size numpy's per-call overhead (about 1 us per
+operation on tiny arrays) costs more than the arithmetic, so the geometry is plain Python
+(positions as complex numbers, `math` and `cmath`); only the noise draws (one call for the
+camera, one for odometry) and the final clip use numpy.
 """
 
 from __future__ import annotations
 
+import cmath
+import math
+
 import numpy as np
 
 from msl_env.config import SoccerConfig
-from msl_env.geometry import wrap_angle
+from msl_env.geometry import wrap_float
 from msl_env.layout import (
     AGENTS,
     BALL_FIELDS,
@@ -33,30 +39,13 @@ _BALL = 0
 _ROBOT0 = 1
 _GOAL0 = 1 + len(AGENTS)
 _N_OBJECTS = _GOAL0 + len(GOALS)
-# Per-object quantities computed for every (agent, object) pair, in this order.
-_QUANTITIES = ("distance", "bearing", "heading", "visible")
-
-
-def _gather_plan() -> tuple[np.ndarray, np.ndarray]:
-    """For each agent, which (object, quantity) pair fills each camera entry of its layout."""
-    objects, quantities = [], []
-    for agent in AGENTS:
-        obj_row, q_row = [], []
-        named = [("ball", _BALL, BALL_FIELDS)]
-        named += [(o, _ROBOT0 + AGENTS.index(o), ROBOT_FIELDS) for o in other_agents(agent)]
-        named += [(g, _GOAL0 + k, GOAL_FIELDS) for k, g in enumerate(GOALS)]
-        for _, obj, names in named:
-            for q in names:
-                obj_row.append(obj)
-                q_row.append(_QUANTITIES.index(q))
-        objects.append(obj_row)
-        quantities.append(q_row)
-    return np.array(objects), np.array(quantities)
-
-
-_OBJECTS, _QUANTITY = _gather_plan()
-_N_CAMERA = _OBJECTS.shape[1]
-assert observation_layout(AGENTS[0]).names[_N_CAMERA] == "odometry.vx"
+# `observe` writes each object's entries in this order; the layout must agree.
+assert BALL_FIELDS == GOAL_FIELDS == ("distance", "bearing", "visible")
+assert ROBOT_FIELDS == ("distance", "bearing", "heading", "visible")
+_ROBOTS = (1, 2)
+"""Where the two other robots sit in an agent's plan (ball, robot, robot, goal, goal)."""
+_UNSEEN_OBJECT = [FILL_DISTANCE, FILL_ANGLE, 0.0]
+_UNSEEN_ROBOT = [FILL_DISTANCE, FILL_ANGLE, FILL_ANGLE, 0.0]
 
 
 class OmniCamera:
@@ -65,38 +54,31 @@ class OmniCamera:
     def __init__(self, config: SoccerConfig):
         self.config = config
         f, r, b, s = config.field, config.robot, config.ball, config.sensor
-        n = len(AGENTS)
-        self.goals = np.array([f.half_length + 0j, -f.half_length + 0j])
-        self.object_radius = np.array([b.radius] + [r.radius] * n + [0.0] * len(GOALS))
-        self.surface_offset = r.radius + self.object_radius
-        self.object_range = np.array(
-            [s.ball_range] + [s.robot_range] * n + [s.goal_range] * len(GOALS)
-        )
-        self.not_self = np.ones((n, _N_OBJECTS), dtype=bool)
-        self.not_self[np.arange(n), _ROBOT0 + np.arange(n)] = False
-        # Occluders of each (observer, object) pair: robots that are neither of the two.
-        self.may_occlude = np.ones((n, _GOAL0, n), dtype=bool)
-        self.may_occlude[np.arange(n), :, np.arange(n)] = False
-        self.may_occlude[:, _ROBOT0 + np.arange(n), np.arange(n)] = False
+        self._goal_points = [complex(f.half_length, 0.0), complex(-f.half_length, 0.0)]
+        offset = [r.radius + b.radius] + [2 * r.radius] * len(AGENTS) + [r.radius] * len(GOALS)
+        limit = [s.ball_range] + [s.robot_range] * len(AGENTS) + [s.goal_range] * len(GOALS)
+        # What each agent sees, in observation order: the ball, the two other robots, the goals
+        # (object indices); and per entry the surface offset of the distance and the range.
+        self._plan = [
+            (_BALL, *(_ROBOT0 + AGENTS.index(o) for o in other_agents(a)), _GOAL0, _GOAL0 + 1)
+            for a in AGENTS
+        ]
+        self._offset = [offset[k] for k in self._plan[0]]
+        self._range = [limit[k] for k in self._plan[0]]
         self.size = observation_layout(AGENTS[0]).size
-        # Flat indices into the (quantity, agent, object) array, and the fill value of each entry.
-        self.gather = (_QUANTITY * n + np.arange(n)[:, None]) * _N_OBJECTS + _OBJECTS
-        self.gather_visible = (3 * n + np.arange(n)[:, None]) * _N_OBJECTS + _OBJECTS
-        self.fill = np.array([FILL_DISTANCE, FILL_ANGLE, FILL_ANGLE, 0.0])[_QUANTITY]
         self.low, self.high = self._bounds()
 
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
         f, r = self.config.field, self.config.robot
-        span = 2.0 * np.hypot(f.half_length + f.margin, f.half_width + f.margin)
-        per_quantity_low = np.array([FILL_DISTANCE, -np.pi, -np.pi, 0.0])
-        per_quantity_high = np.array([span, np.pi, np.pi, 1.0])
-        low = np.concatenate(
-            [per_quantity_low[_QUANTITY[0]], [-3 * r.max_speed] * 2, [-3 * r.max_turn_rate], [0.0]]
-        )
-        high = np.concatenate(
-            [per_quantity_high[_QUANTITY[0]], [3 * r.max_speed] * 2, [3 * r.max_turn_rate], [1.0]]
-        )
-        return low.astype(np.float32), high.astype(np.float32)
+        span = 2.0 * math.hypot(f.half_length + f.margin, f.half_width + f.margin)
+        distance, angle, flag = (FILL_DISTANCE, span), (-math.pi, math.pi), (0.0, 1.0)
+        obj, robot = [distance, angle, flag], [distance, angle, angle, flag]
+        speed, turn = 3 * r.max_speed, 3 * r.max_turn_rate
+        odometry = [(-speed, speed), (-speed, speed), (-turn, turn), flag]
+        bounds = obj + robot * (len(AGENTS) - 1) + obj * len(GOALS) + odometry
+        low, high = np.array(bounds, dtype=np.float32).T
+        assert low.size == self.size
+        return low, high
 
     def observe(
         self,
@@ -106,61 +88,85 @@ class OmniCamera:
         kick_ready: np.ndarray,
         rng: np.random.Generator,
     ) -> np.ndarray:
-        """Observations (n_agents, D) of all agents (rows of absent agents are meaningless).
+        """Observations (n_agents, D) of all agents (rows of absent agents are zeros).
 
         `robots` is (n, 6) world states (x, y, heading, vx, vy, turn rate), `ball` (4,).
-        Positions are complex numbers here: rotating into a robot's frame is one multiplication.
-        """
+        Positions are complex numbers here: rotating into a robot's frame is one product."""
         sensor = self.config.sensor
         n = len(AGENTS)
-        robot_xy = robots[:, 0] + 1j * robots[:, 1]
-        points = np.concatenate([[ball[0] + 1j * ball[1]], robot_xy, self.goals])
-        heading = robots[:, 2]
-        to_body = np.exp(-1j * heading)
-        local = (points[None, :] - robot_xy[:, None]) * to_body[:, None]  # (n, K)
-        centre = np.abs(local)
-        bearing = np.angle(local)
+        states = robots.tolist()
+        live = present.tolist()
+        ready = kick_ready.tolist()
+        points = [complex(ball[0], ball[1])]
+        points += [complex(state[0], state[1]) for state in states] + self._goal_points
+        noisy = sensor.noise
+        if noisy:  # drawn for every (agent, object) pair, seen or not, present or not
+            noise = rng.standard_normal((3, n, _N_OBJECTS)).tolist()
+            odometry_noise = rng.standard_normal((n, 3)).tolist()
+            d0, d1 = sensor.distance_noise, sensor.distance_noise_per_m
+            b0, b1 = sensor.bearing_noise, sensor.bearing_noise_per_m
+        rows = []
+        for i, (_, _, heading, vx, vy, turn) in enumerate(states):
+            if not live[i]:
+                rows.append([0.0] * self.size)
+                continue
+            plan = self._plan[i]
+            to_body = complex(math.cos(heading), -math.sin(heading))  # x forward, y left
+            me = points[_ROBOT0 + i]
+            local = [(points[k] - me) * to_body for k in plan]
+            centre = [abs(z) for z in local]
+            bearing = [cmath.phase(z) for z in local]
+            seen = self._visible(plan, centre, bearing, live)
+            velocity = complex(vx, vy) * to_body
+            odometry = [velocity.real, velocity.imag, turn]
+            if noisy:
+                d_noise, b_noise, h_noise = noise[0][i], noise[1][i], noise[2][i]
+                for j, e in enumerate(odometry_noise[i]):
+                    odometry[j] += e * sensor.odometry_noise
+            row = []
+            for q, k in enumerate(plan):
+                robot = q in _ROBOTS
+                if not seen[q]:
+                    row += _UNSEEN_ROBOT if robot else _UNSEEN_OBJECT
+                    continue
+                distance, direction = centre[q], bearing[q]
+                if noisy:
+                    direction += b_noise[k] * (b0 + b1 * distance)
+                    distance = max(distance + d_noise[k] * (d0 + d1 * distance), 0.0)
+                row.append(distance - self._offset[q])
+                row.append(wrap_float(direction))
+                if robot:
+                    rel_heading = states[k - _ROBOT0][2] - heading
+                    if noisy:
+                        rel_heading += h_noise[k] * sensor.heading_noise
+                    row.append(wrap_float(rel_heading))
+                row.append(1.0)
+            rows.append(row + odometry + [ready[i]])
+        obs = np.array(rows, dtype=np.float32)  # the bounds are float32: clipping after the
+        return np.clip(obs, self.low, self.high, out=obs)  # cast gives the same numbers
 
-        visible = self.not_self & (centre <= self.object_range)
-        visible[:, _ROBOT0:_GOAL0] &= present[None, :]
-        if sensor.occlusion:
-            visible[:, :_GOAL0] &= ~self._occluded(centre, bearing, present)
-
-        quantities = np.zeros((4, n, _N_OBJECTS))
-        rel_heading = heading[None, :] - heading[:, None]
-        if sensor.noise:
-            noise = rng.standard_normal((3, n, _N_OBJECTS))
-            spread = sensor.distance_noise + sensor.distance_noise_per_m * centre
-            bearing = bearing + noise[1] * (
-                sensor.bearing_noise + sensor.bearing_noise_per_m * centre
-            )
-            centre = np.maximum(centre + noise[0] * spread, 0.0)
-            rel_heading = rel_heading + noise[2, :, _ROBOT0:_GOAL0] * sensor.heading_noise
-        quantities[0] = centre - self.surface_offset
-        quantities[1] = wrap_angle(bearing)
-        quantities[2, :, _ROBOT0:_GOAL0] = wrap_angle(rel_heading)
-        quantities[3] = visible
-        flat = quantities.ravel()
-        camera = np.where(flat[self.gather_visible] > 0.5, flat[self.gather], self.fill)
-
-        velocity = (robots[:, 3] + 1j * robots[:, 4]) * to_body
-        odometry = np.stack([velocity.real, velocity.imag, robots[:, 5]], axis=1)
-        if sensor.noise:
-            odometry = odometry + rng.standard_normal((n, 3)) * sensor.odometry_noise
-        obs = np.concatenate([camera, odometry, kick_ready[:, None]], axis=1)
-        return np.clip(obs, self.low, self.high).astype(np.float32)
-
-    def _occluded(self, centre: np.ndarray, bearing: np.ndarray, present: np.ndarray) -> np.ndarray:
-        """(n, ball + robots) mask: the object's centre direction lies inside the silhouette of a
-        nearer robot (neither the observer nor the object itself)."""
-        rob_centre = centre[:, _ROBOT0:_GOAL0]  # (observer, occluder)
-        half_width = np.arcsin(
-            np.minimum(self.config.robot.radius / np.maximum(rob_centre, 1e-9), 1.0)
-        )
-        separation = np.abs(
-            wrap_angle(bearing[:, :_GOAL0, None] - bearing[:, None, _ROBOT0:_GOAL0])
-        )
-        blocks = (rob_centre[:, None, :] < centre[:, :_GOAL0, None]) & (
-            separation < half_width[:, None, :]
-        )
-        return (blocks & self.may_occlude & present[None, None, :]).any(axis=2)
+    def _visible(
+        self, plan: tuple[int, ...], centre: list[float], bearing: list[float], live: list[bool]
+    ) -> list[bool]:
+        """Which of the `plan` objects an observer sees: in range, present, and (ball and
+        robots) not occluded, i.e. the object's centre direction is not inside the silhouette of
+        a nearer present robot other than the object (the observer is not in its own plan)."""
+        seen = [d <= limit for d, limit in zip(centre, self._range, strict=True)]
+        for q in _ROBOTS:
+            seen[q] = seen[q] and live[plan[q] - _ROBOT0]
+        if not self.config.sensor.occlusion:
+            return seen
+        radius = self.config.robot.radius
+        for blocker, other in (_ROBOTS, _ROBOTS[::-1]):
+            if not live[plan[blocker] - _ROBOT0]:
+                continue
+            near, direction = centre[blocker], bearing[blocker]
+            half_width = math.asin(min(radius / max(near, 1e-9), 1.0))
+            for q in (0, other):  # the ball (first in the plan), the other robot; not goals
+                if (
+                    seen[q]
+                    and near < centre[q]
+                    and abs(wrap_float(bearing[q] - direction)) < half_width
+                ):
+                    seen[q] = False
+        return seen

@@ -58,6 +58,7 @@ switches the sensor noise; `reset(seed, options)` takes the options documented i
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -173,6 +174,8 @@ class raw_env(ParallelEnv, EzPickle):
         self._world = SoccerWorld(self.config, AGENTS, self.episode.present)
         self._world.place(self.episode.poses, self.episode.ball)
         self.agents = [a for a, p in zip(AGENTS, self.episode.present, strict=True) if p]
+        self._live = frozenset(self.agents)
+        self._live_rows = [AGENTS.index(a) for a in self.agents]
         self.num_cycles = 0
         self._last_kicker: int | None = None
         self._events = {name: False for name in EVENT_NAMES}
@@ -192,8 +195,8 @@ class raw_env(ParallelEnv, EzPickle):
         commands = self._validate(actions)
         world = self._world
         kicked_by = []
-        for i in range(len(AGENTS)):
-            if world.present[i] and commands[i, 3] > 0.0 and world.kick(i, commands[i, 3]):
+        for i in self._live_rows:
+            if commands[i][3] > 0.0 and world.kick(i, commands[i][3]):
                 kicked_by.append(i)
                 self._last_kicker = i
         world.set_commands(commands)
@@ -210,9 +213,7 @@ class raw_env(ParallelEnv, EzPickle):
         reward = 1.0 if success else 0.0
         observations = self._observe()
         rewards, terminations, truncations, infos = {}, {}, {}, {}
-        for i, agent in enumerate(AGENTS):
-            if not world.present[i]:
-                continue
+        for agent, i in zip(self.agents, self._live_rows, strict=True):
             rewards[agent] = reward
             terminations[agent] = bool(over)
             truncations[agent] = bool(truncated and not over)
@@ -224,7 +225,30 @@ class raw_env(ParallelEnv, EzPickle):
             self.render()
         return observations, rewards, terminations, truncations, infos
 
-    def _validate(self, actions: Mapping[str, Any]) -> np.ndarray:
+    def _validate(self, actions: Mapping[str, Any]) -> list[list[float]]:
+        """The clipped commands, one row of 4 per robot in AGENTS order (zeros for absent ones);
+        raises ValueError naming the agent of a bad action."""
+        # Fast path for the usual input, a dict of float arrays of shape (4,) for exactly the
+        # live agents: plain Python on 4 floats per agent costs less than numpy calls. Anything
+        # else, or a non-finite value, goes through the agent-by-agent checks, which name the
+        # culprit; both paths give the same commands.
+        if type(actions) is dict and actions.keys() == self._live:
+            commands = [[0.0] * 4 for _ in AGENTS]
+            for agent, i in zip(self.agents, self._live_rows, strict=True):
+                action = actions[agent]
+                if not (
+                    type(action) is np.ndarray and action.shape == (4,) and action.dtype.kind == "f"
+                ):
+                    break
+                values = action.tolist()
+                if not all(map(math.isfinite, values)):
+                    break
+                commands[i] = [min(max(v, -1.0), 1.0) for v in values]
+            else:
+                return commands
+        return self._validate_each(actions).tolist()
+
+    def _validate_each(self, actions: Mapping[str, Any]) -> np.ndarray:
         if not isinstance(actions, Mapping):
             raise ValueError(
                 f"actions must be a dict agent -> action, got {type(actions).__name__}"
@@ -273,7 +297,7 @@ class raw_env(ParallelEnv, EzPickle):
         obs = self._camera.observe(
             self._robots, self._world.present, self._ball, ready, self._noise_rng
         )
-        return {a: obs[AGENTS.index(a)] for a in self.agents}
+        return {a: obs[i] for a, i in zip(self.agents, self._live_rows, strict=True)}
 
     def state(self) -> np.ndarray:
         """The true global state (see `msl_env.layout.state_layout`): per robot x, y, heading,

@@ -1,0 +1,45 @@
+"""Shared fixtures of the environment tests (and headless settings for every test).
+
+pygame and matplotlib read their backend from the environment when first imported, so the two
+variables are set before anything else is imported.
+"""
+
+import os
+
+os.environ["SDL_VIDEODRIVER"] = "dummy"
+os.environ["MPLBACKEND"] = "Agg"
+
+import numpy as np
+import pytest
+
+from msl_env import soccer_v0
+
+
+@pytest.fixture
+def make_env():
+    """Factory of parallel envs for controlled experiments: defaults to the `free` scenario (it
+    never terminates), noise off and no practical truncation; every env is closed afterwards."""
+    made = []
+
+    def make(scenario: str = "free", noise: bool = False, max_cycles: int = 100_000, **kwargs):
+        env = soccer_v0.parallel_env(
+            scenario=scenario, noise=noise, max_cycles=max_cycles, **kwargs
+        )
+        made.append(env)
+        return env
+
+    yield make
+    for env in made:
+        env.close()
+
+
+@pytest.fixture
+def still():
+    """`still(env, **overrides)`: zero actions for every live agent, with some replaced."""
+
+    def actions(env, **overrides):
+        step = {agent: np.zeros(4, dtype=np.float32) for agent in env.agents}
+        step.update({a: np.asarray(v, dtype=np.float32) for a, v in overrides.items()})
+        return step
+
+    return actions
