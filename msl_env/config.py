@@ -149,15 +149,17 @@ class SensorConfig:
 
     noise: bool = True
     """Switch all measurement noise on or off."""
-    distance_noise: float = 0.01
+    distance_noise: float = 0.005
     """Distance noise std at zero range, m."""
-    distance_noise_per_m: float = 0.01
-    """Additional distance noise std per metre of range (1 cm per m)."""
-    bearing_noise: float = 0.01
-    """Bearing noise std, rad (about 0.6 degrees)."""
+    distance_noise_per_m: float = 0.005
+    """Additional distance noise std per metre of range (5 mm per m: 3 cm at 5 m, about what a
+    well-calibrated MSL omnicam with ball tracking achieves; at twice this the angle from a
+    watched robot to the ball it stands at is only known to +-0.3 rad)."""
+    bearing_noise: float = 0.005
+    """Bearing noise std, rad (about 0.3 degrees)."""
     bearing_noise_per_m: float = 0.0
     """Additional bearing noise std per metre of range, rad/m."""
-    heading_noise: float = 0.05
+    heading_noise: float = 0.015
     """Noise std of the observed heading of another robot, rad."""
     odometry_noise: float = 0.02
     """Noise std of the robot's own odometry velocities, m/s and rad/s."""

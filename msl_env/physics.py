@@ -43,6 +43,8 @@ class SoccerWorld:
         self.space = pymunk.Space()
         self.space.solver_mode = pymunk.SolverMode.BASELINE
         self.space.iterations = 10
+        # pymunk's default slop (0.1) assumes pixels; in metres it would let shapes overlap 10 cm
+        self.space.collision_slop = 0.005
         self.space.gravity = (0.0, 0.0)
         self._build_static()
         self._parts: list[tuple] = []  # per robot: body, shape, control body, pivot, gear

@@ -1,7 +1,7 @@
 """What the omni-directional camera reports: geometry, noise, occlusion, range, and the frame.
 
-Defaults (`msl_env.config.SensorConfig`): distance noise std 0.01 + 0.01 x range m, bearing noise
-0.01 rad, heading noise 0.05 rad, odometry noise 0.02; ball seen up to 12 m, robots up to 15 m
+Defaults (`msl_env.config.SensorConfig`): distance noise std 0.005 + 0.005 x range m, bearing
+noise 0.005 rad, heading noise 0.015 rad, odometry noise 0.02; ball seen up to 12 m, robots up to 15 m
 (centre distances); a robot's silhouette hides what lies behind it.
 """
 
@@ -67,9 +67,9 @@ def test_noise_free_readings_match_the_geometry(make_env):
 
 def test_noise_follows_the_documented_model(make_env, still):
     """2,000 noisy readings of still objects at centre ranges 1, 4, 8 and 9 m: the distance
-    error's std is 0.01 + 0.01 x range (0.02, 0.05, 0.09, 0.10 m) within 15 % (the sampling
-    error of a std from 2,000 samples is 1.6 %) and its mean is within 4 standard errors of 0;
-    bearing std 0.01 rad and relative heading std 0.05 rad likewise."""
+    error's std is 0.005 + 0.005 x range (0.010, 0.025, 0.045, 0.050 m) within 15 % (the
+    sampling error of a std from 2,000 samples is 1.6 %) and its mean is within 4 standard
+    errors of 0; bearing std 0.005 rad and relative heading std 0.015 rad likewise."""
     poses = {"passer": (0.0, 0.0, 0.0), "receiver": (0.0, 4.0, 0.0), "observer": (-8.0, 0.0, 0.0)}
     env = make_env(noise=True)
     observations, _ = env.reset(seed=3, options={"poses": poses, "ball": (1.0, 0.0)})
@@ -84,14 +84,14 @@ def test_noise_follows_the_documented_model(make_env, still):
     n = len(samples)
     for name, r in ranges.items():
         error = view[f"{name}.distance"] - (r - offsets.get(name, ROBOT_R))
-        model = 0.01 + 0.01 * r
+        model = 0.005 + 0.005 * r
         assert error.std() == pytest.approx(model, rel=0.15), name
         assert abs(error.mean()) < 4 * model / math.sqrt(n), name
         bearing_error = wrap_angle(view[f"{name}.bearing"] - bearings[name])
-        assert bearing_error.std() == pytest.approx(0.01, rel=0.15), name
+        assert bearing_error.std() == pytest.approx(0.005, rel=0.15), name
         assert np.all(view[f"{name}.visible"] == 1.0)
     for name in ("receiver", "observer"):
-        assert view[f"{name}.heading"].std() == pytest.approx(0.05, rel=0.15)
+        assert view[f"{name}.heading"].std() == pytest.approx(0.015, rel=0.15)
     assert view["odometry.vx"].std() == pytest.approx(0.02, rel=0.15)
 
 
