@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -69,6 +70,14 @@ class DemonstrationSet:
     metadata: dict[str, Any]
 
     def __post_init__(self) -> None:
+        if self.starts.size == 0:
+            raise DatasetError("no episode offsets")
+        for name, fields_key in (("observations", "observer_fields"), ("states", "state_fields")):
+            array, names = getattr(self, name), self.metadata[fields_key]
+            if array.ndim != 2 or array.shape[1] != len(names):
+                raise DatasetError(
+                    f"{name} has shape {array.shape}, expected (N, {len(names)}) for {fields_key}"
+                )
         n = self.observations.shape[0]
         if self.starts[0] != 0 or self.starts[-1] != n or np.any(np.diff(self.starts) < 2):
             raise DatasetError(f"episode offsets {self.starts[:5]}... do not partition {n} samples")
@@ -133,13 +142,13 @@ class DemonstrationSet:
         arrays = {name: getattr(self, name) for name in _ARRAYS}
         arrays.update({f"phases.{a}": c for a, c in self.phases.items()})
         arrays["metadata"] = np.frombuffer(meta.encode("utf-8"), dtype=np.uint8)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
         try:
-            with os.fdopen(fd, "wb") as fh:
+            with open(tmp, "xb") as fh:  # not mkstemp: it would make the file owner-only
                 np.savez_compressed(fh, **arrays)
             os.replace(tmp, path)
         except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+            tmp.unlink(missing_ok=True)
             raise
         return path
 
@@ -151,7 +160,7 @@ class DemonstrationSet:
                 contents = {k: data[k] for k in data.files}
         except FileNotFoundError:
             raise
-        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as err:
+        except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError) as err:
             raise DatasetError(f"{path} is not a readable .npz file: {err}") from err
         if "metadata" not in contents:
             raise DatasetError(f"{path} has no metadata: not a demonstration set")
@@ -159,6 +168,8 @@ class DemonstrationSet:
             meta = json.loads(contents.pop("metadata").tobytes().decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as err:
             raise DatasetError(f"{path} has corrupt metadata: {err}") from err
+        if not isinstance(meta, dict):
+            raise DatasetError(f"{path} has corrupt metadata: not a JSON object")
         if meta.get("format") != FORMAT:
             raise DatasetError(f"{path} is a {meta.get('format')!r} file, not {FORMAT!r}")
         if meta.get("format_version") != FORMAT_VERSION:
@@ -171,4 +182,7 @@ class DemonstrationSet:
             raise DatasetError(f"{path} lacks arrays {missing}")
         phases = {k.split(".", 1)[1]: v for k, v in contents.items() if k.startswith("phases.")}
         meta = {k: v for k, v in meta.items() if k not in ("format", "format_version")}
-        return cls(**{k: contents[k] for k in _ARRAYS}, phases=phases, metadata=meta)
+        try:
+            return cls(**{k: contents[k] for k in _ARRAYS}, phases=phases, metadata=meta)
+        except (DatasetError, KeyError, IndexError) as err:
+            raise DatasetError(f"{path}: {err}") from err

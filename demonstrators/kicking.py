@@ -206,7 +206,7 @@ class BallToTarget:
             and abs(view.ball_bearing) < r.kick_zone_half_angle - 0.1
         )
         target = self.target(view)
-        if in_zone and view.kick_ready and abs(cmath.phase(target)) < self.style.tolerance + 0.02:
+        if in_zone and view.kick_ready and abs(cmath.phase(target)) < self.kick_tolerance(target):
             self._kick_fired = True  # the label of this step stays "kick"; "after" follows
             return 0j, 0.0, self.kick_power(view, target)
         if view.ball_gap - self.style.gap > 0.25:
@@ -215,6 +215,10 @@ class BallToTarget:
         # creep onto the ball while keeping the target straight ahead
         velocity = complex(0.25, -1.5 * delta)
         return velocity, 3.0 * cmath.phase(target), 0.0
+
+    def kick_tolerance(self, target: complex) -> float:
+        """Largest heading error (rad) at which the kick fires."""
+        return self.style.tolerance + 0.02
 
     def _after(self, view: EgoView):
         return 0j, (2.0 * view.ball_bearing if view.ball is not None else 0.0), 0.0
@@ -254,3 +258,10 @@ class ShootPolicy(BallToTarget):
 
     def kick_power(self, view: EgoView, target: complex) -> float:
         return self.style.power
+
+    def kick_tolerance(self, target: complex) -> float:
+        """No wider than the angle at which the ball still passes inside the post on the aim's
+        side (an 8 m shot 0.08 rad off lands 0.64 m wide of its aim)."""
+        f, b = self.config.field, self.config.ball
+        margin = f.goal_width / 2 - b.radius - f.post_radius - abs(self.style.aim)
+        return min(super().kick_tolerance(target), max(margin, 0.05) / max(abs(target), 1.0))

@@ -52,7 +52,13 @@ def make_policy(name: str, agent: str) -> Policy:
     if name in _REGISTRY:
         policy = _REGISTRY[name](agent)
     elif ":" in name:
-        policy = _import(name)(agent)
+        factory = _import(name)
+        try:
+            policy = factory(agent)
+        except TypeError as err:
+            raise TypeError(
+                f"{name!r} must be callable as {name.split(':')[1]}(agent): {err}"
+            ) from err
     else:
         raise ValueError(
             f"unknown policy {name!r}; registered: {registered_policies()}, "
