@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from learner.features import FEATURES, KIND, feature_index
+from msl_env import wrap_angle
 
 ANGLE_BINS = 16
 EDGES: dict[str, np.ndarray] = {
@@ -54,7 +55,7 @@ def bin_centre(name: str, index: int) -> float:
     if KIND[name] == "angle":
         lo = edges[index - 1] if index > 0 else edges[-1] - 2 * np.pi
         hi = edges[index] if index < len(edges) else edges[0] + 2 * np.pi
-        return float(np.angle(np.exp(1j * 0.5 * (lo + hi))))
+        return float(wrap_angle(0.5 * (lo + hi)))
     if index == 0:
         return float(edges[0] / 2)
     if index == len(edges):

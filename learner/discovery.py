@@ -28,6 +28,7 @@ spaces have two or three variables and a fourth would only fit noise.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,11 +63,18 @@ class DiscoveryConfig:
     smaller_within: float = 0.1
     """A space with fewer variables wins when it scores at least (1 - this) x the best."""
     arbitrary_share: float = 0.5
-    """A variable of the chosen space is `arbitrary` (in the space, but not in the goal test)
-    when the demonstrations did not *reach* its goal value: fewer than this share of the goal
-    samples changed its bin within the attention window (the behaviour kept it, as the turn
-    keeps the ball at the kicker), or, among the samples that reached the goal in every other
-    variable, fewer than this share are in its goal bin (it could be anything)."""
+    """A variable of the chosen space has role ``any`` when, among the samples that reached the
+    goal in every other variable, fewer than this share are in its goal bin (it could be
+    anything); otherwise ``reach`` when at least this share of the goal samples changed its bin
+    on the way in, else ``keep`` (held there all along, as the turn keeps the ball at the
+    kicker)."""
+    keep_noise: float = 2.0
+    """A variable outside the chosen space joins the goal as ``keep`` when the demonstrations
+    hold it at one value up to the observer's noise: its spread at the goal samples (median
+    absolute deviation about their centre, circular for angles) is at most this many times its
+    predicted noise std there, and it did not change on the way in. The ball at the kicker
+    through the turn qualifies (distance 0.7, angle 1.3 noise stds); the receiver's distance,
+    different in every demonstration, does not (20)."""
     tolerance_quantile: float = 0.9
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
     max_modules: int = 4
@@ -119,7 +127,8 @@ def _trailing_median(x: np.ndarray, k: int) -> np.ndarray:
     out = np.empty_like(x)
     padded = np.concatenate([np.repeat(x[:1], k - 1, axis=0), x])
     windows = np.lib.stride_tricks.sliding_window_view(padded, k, axis=0)
-    with np.errstate(all="ignore"):
+    with warnings.catch_warnings():  # all-NaN windows (an object unseen) stay NaN, silently
+        warnings.simplefilter("ignore", RuntimeWarning)
         out[:] = (
             np.nanmedian(windows, axis=-1)
             if np.isnan(windows).any()
@@ -133,6 +142,7 @@ class _Data:
 
     def __init__(self, traces: list[EpisodeTrace], window: int):
         self.features = np.concatenate([t.features for t in traces])
+        self.noise = np.concatenate([t.noise for t in traces])
         self.bins = bin_indices(self.features)
         smooth = np.concatenate(
             [_trailing_median(_unwrapped(t.features), SMOOTHING) for t in traces]
@@ -166,8 +176,10 @@ def score_spaces(
     remarkable: list[np.ndarray],
     watch: WatchConfig,
     config: DiscoveryConfig,
+    achievement: bool = True,
 ) -> list[SpaceScore]:
-    """Score every candidate space against the remarkable labels (one bool array per trace)."""
+    """Score every candidate space against the labels (one bool array per trace); without
+    `achievement` a label counts wherever it is (used for the result of a behaviour)."""
     data = _Data(traces, watch.attention.window)
     labels = np.concatenate(remarkable)
     rng = np.random.default_rng(config.seed)
@@ -176,7 +188,10 @@ def score_spaces(
     scores = []
     for space in spaces.spaces:
         joint, size = spaces.joint(data.bins, space)
-        arrived = data.changed(spaces.joint(data.smooth_bins, space)[0]) & (joint >= 0)
+        if achievement:
+            arrived = data.changed(spaces.joint(data.smooth_bins, space)[0]) & (joint >= 0)
+        else:
+            arrived = joint >= 0
         y = labels & arrived
         if not y.any():
             continue
@@ -222,6 +237,7 @@ def make_spec(
     config: DiscoveryConfig,
     name: str,
     behavior: str,
+    achievement: bool = True,
 ) -> ModuleSpec:
     """Turn a chosen space into a module spec: goal centre and tolerance per variable from the
     remarkable samples that reached the goal bin, `arbitrary` where the goal value does not
@@ -229,37 +245,43 @@ def make_spec(
     data = _Data(traces, watch.attention.window)
     spaces = CandidateSpaces(config.variables, config.max_size)
     joint, _ = spaces.joint(data.bins, chosen.space)
-    reached = np.concatenate(remarkable) & data.changed(
-        spaces.joint(data.smooth_bins, chosen.space)[0]
-    )
+    reached = np.concatenate(remarkable)
+    if achievement:
+        reached = reached & data.changed(spaces.joint(data.smooth_bins, chosen.space)[0])
     at_goal = reached & (joint == chosen.goal_bin)
-    goal_bins = CandidateSpaces.unravel(chosen.space, chosen.goal_bin)
-    columns = [feature_index(n) for n in chosen.space]
+    goal_bins = dict(
+        zip(chosen.space, CandidateSpaces.unravel(chosen.space, chosen.goal_bin), strict=True)
+    )
     variables = []
-    for k, (name_v, goal_b) in enumerate(zip(chosen.space, goal_bins, strict=True)):
-        col = columns[k]
+    for name_v in config.variables if achievement else chosen.space:
+        col = feature_index(name_v)
+        in_space = name_v in goal_bins
+        if in_space:
+            goal_b = goal_bins[name_v]
+        else:  # a variable outside the space joins the goal only when held at a telling value
+            if _spread(name_v, data.features[at_goal, col]) > config.keep_noise * np.nanmedian(
+                data.noise[at_goal, col]
+            ):
+                continue
+            held = data.bins[at_goal, col]
+            counts = np.bincount(held[held >= 0], minlength=1)
+            goal_b = int(np.argmax(counts))
+        role = _role(
+            name_v, goal_b, in_space, goal_bins, data, reached, at_goal, config, achievement
+        )
+        if role is None:
+            continue
         values = data.features[:, col]
         spread = np.nanpercentile(values, 75) - np.nanpercentile(values, 25)
-        scale = float(max(spread, 0.05))
-        # the samples that reached the goal in every *other* variable of the space: does this
-        # one concentrate in its goal bin there, or could it be anything?
-        others = reached.copy()
-        for j, (c, b) in enumerate(zip(columns, goal_bins, strict=True)):
-            if j != k:
-                others &= data.bins[:, c] == b
-        share = float(np.mean(data.bins[others, col] == goal_b)) if others.any() else 1.0
-        # did the demonstrator *change* this variable on its way into the goal, or keep it?
-        moved = float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[at_goal]))
-        if share < config.arbitrary_share or moved < config.arbitrary_share:
-            variables.append(VariableGoal(name_v, None, None, round(scale, 4)))
+        scale = round(float(max(spread, 0.05)), 4)
+        if role == "any":
+            variables.append(VariableGoal(name_v, "any", None, None, scale))
             continue
-        goal_values = values[at_goal]
+        goal_values = values[at_goal & (data.bins[:, col] == goal_b)]
         centre = _centre(name_v, goal_values, bin_centre(name_v, goal_b))
-        err = np.abs(VariableGoal(name_v, centre, 1.0, scale).error(goal_values))
+        err = np.abs(VariableGoal(name_v, "reach", centre, 1.0, scale).error(goal_values))
         tolerance = float(max(np.quantile(err, config.tolerance_quantile), 1e-3))
-        variables.append(
-            VariableGoal(name_v, round(centre, 4), round(tolerance, 4), round(scale, 4))
-        )
+        variables.append(VariableGoal(name_v, role, round(centre, 4), round(tolerance, 4), scale))
     return ModuleSpec(
         name=name,
         variables=tuple(variables),
@@ -277,6 +299,49 @@ def make_spec(
             "chance": round(chosen.chance, 6),
         },
     )
+
+
+def _role(
+    name: str,
+    goal_bin: int,
+    in_space: bool,
+    goal_bins: dict[str, int],
+    data: _Data,
+    reached: np.ndarray,
+    at_goal: np.ndarray,
+    config: DiscoveryConfig,
+    achievement: bool = True,
+) -> str | None:
+    """``reach`` if the demonstrations changed the variable on the way into the goal, ``keep``
+    if they held it at the goal value, ``any`` (in the space only) or None (outside the space)
+    if its value there could be anything."""
+    col = feature_index(name)
+    # among the samples that reached the goal in every *other* variable of the space, does this
+    # one concentrate in its goal bin?
+    others = reached.copy()
+    for other, b in goal_bins.items():
+        if other != name:
+            others &= data.bins[:, feature_index(other)] == b
+    constrained = len(goal_bins) > 1 or not in_space
+    share = float(np.mean(data.bins[others, col] == goal_bin)) if others.any() else 1.0
+    if constrained and share < config.arbitrary_share:
+        return "any" if in_space else None
+    if not achievement:
+        return "reach"
+    moved = float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[at_goal]))
+    if moved >= config.arbitrary_share:
+        return "reach" if in_space else None
+    return "keep"
+
+
+def _spread(name: str, values: np.ndarray) -> float:
+    """Median absolute deviation about the values' centre (circular for angles)."""
+    x = values[np.isfinite(values)]
+    if x.size == 0:
+        return np.inf
+    centre = _centre(name, x, float(np.median(x)))
+    d = wrap_angle(x - centre) if name in ANGULAR else x - centre
+    return float(np.median(np.abs(d)))
 
 
 def _unwrapped(features: np.ndarray) -> np.ndarray:

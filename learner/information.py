@@ -26,10 +26,12 @@ import numpy as np
 
 def mutual_information(h1: np.ndarray, h2: np.ndarray) -> float:
     """I(X; Y) in nats from visit counts `h1` and high-attention counts `h2` (same shape)."""
+    if np.shape(h1) != np.shape(h2):
+        raise ValueError(
+            f"H1 and H2 must have the same shape, got {np.shape(h1)} and {np.shape(h2)}"
+        )
     h1 = np.asarray(h1, dtype=float).ravel()
     h2 = np.asarray(h2, dtype=float).ravel()
-    if h1.shape != h2.shape:
-        raise ValueError(f"H1 and H2 must have the same shape, got {h1.shape} and {h2.shape}")
     if np.any(h2 > h1) or np.any(h2 < 0):
         raise ValueError("H2 must count a subset of H1's visits (0 <= H2 <= H1 per bin)")
     n = h1.sum()

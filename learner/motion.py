@@ -61,10 +61,11 @@ def dead_reckoning(odometry: np.ndarray, dt: float) -> np.ndarray:
     return np.stack([position.real, position.imag, heading], axis=1)
 
 
-def acting_mask(
+def moving_mask(
     observations: np.ndarray, demonstrator: str, config: MotionConfig, geometry: Geometry
 ) -> np.ndarray:
-    """(T,) bool: the demonstrator is moving or turning within `config.window` samples of t."""
+    """(T,) bool: over the last `config.window` samples the demonstrator translated faster than
+    `config.speed` or turned faster than `config.turn_rate`."""
     scene = _Scene(np.asarray(observations, dtype=float), geometry)
     pose = dead_reckoning(scene.odometry, geometry.dt)
     frame = np.exp(1j * pose[:, 2])
@@ -78,25 +79,51 @@ def acting_mask(
             speed = np.abs(where[k:] - where[:-k]) / span
             turn = np.abs(np.angle(np.exp(1j * (heading[k:] - heading[:-k])))) / span
             moving[k:] = (speed > config.speed) | (turn > config.turn_rate)
+    return moving
+
+
+def acting_mask(moving: np.ndarray, config: MotionConfig) -> np.ndarray:
+    """(T,) bool: the demonstrator is moving or turning within `config.window` samples of t."""
     acting = moving.copy()
-    for d in range(1, k + 1):
+    for d in range(1, config.window + 1):
         acting[:-d] |= moving[d:]
         acting[d:] |= moving[:-d]
     return acting
 
 
+def onsets(moving: np.ndarray) -> np.ndarray:
+    """(T,) bool: the samples where the demonstrator starts to move after standing still."""
+    out = np.zeros(len(moving), dtype=bool)
+    out[1:] = moving[1:] & ~moving[:-1]
+    return out
+
+
 def kick_mask(features: np.ndarray, config: MotionConfig, lookback: int = 4) -> np.ndarray:
-    """(T,) bool: the first sample at which the ball moves faster than `kick_speed` after sitting
-    within `kick_reach` of the demonstrator during the `lookback` samples before (the smoothed
-    ball speed needs a few samples to rise after the impulse)."""
+    """(T,) bool: kicks, each recognised at the first of two consecutive samples at which the
+    ball moves faster than `kick_speed` after sitting within `kick_reach` of the demonstrator
+    (last seen distance, so a ball hidden behind the kicker still counts) during the `lookback`
+    samples before; the smoothed ball speed needs a few samples to rise after the impulse. Two
+    samples, so one unsmoothed difference right after the ball reappears is no kick; no second
+    kick within `window` samples (the kicker recharges for 0.5 s)."""
     distance = features[:, feature_index("ball_distance")]
     speed = features[:, feature_index("ball_speed")]
+    seen = np.where(np.isnan(distance), -1, np.arange(len(distance)))
+    last_seen = np.maximum.accumulate(seen)
+    carried = np.where(last_seen >= 0, distance[np.maximum(last_seen, 0)], np.nan)
     with np.errstate(invalid="ignore"):
         fast = speed > config.kick_speed
-        near = distance < config.kick_reach
+        near = carried < config.kick_reach
+    sustained = fast.copy()
+    sustained[:-1] &= fast[1:]
+    sustained[-1] = False
     recently_near = np.zeros(len(features), dtype=bool)
     for d in range(1, lookback + 1):
         recently_near[d:] |= near[:-d]
-    rising = fast.copy()
-    rising[1:] &= ~fast[:-1]
-    return rising & recently_near
+    candidates = np.flatnonzero(sustained & recently_near)
+    kicks = np.zeros(len(features), dtype=bool)
+    last = -(10**9)
+    for t in candidates:
+        if t - last > config.window:
+            kicks[t] = True
+            last = t
+    return kicks

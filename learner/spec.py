@@ -1,12 +1,16 @@
 """A behaviour module's specification: plain data saying *what* the module achieves.
 
-A spec names its state space (feature variables), the goal state in it (a centre and a tolerance
-per variable, or ``arbitrary`` for a variable that belongs to the space but whose goal value does
-not matter: Table I's "distance to ball: arbitrary"), and how it was found (information, the
+A spec names its state space (feature variables) and the goal state in it. Each variable has a
+role: ``reach`` (the demonstrations changed it on the way into the goal: centre and tolerance),
+``keep`` (it belongs to the goal but the demonstrations held it there all along, as the turn
+keeps the ball at the kicker: centre and tolerance) or ``any`` (it belongs to the space, the
+policy sees it, but its goal value does not matter: Table I's "distance to ball: arbitrary").
+The goal region is every ``reach`` and ``keep`` variable within tolerance. The spec also says
+how it was found (information, the
 thresholds used, the demonstrations, the behaviour). A trained module is a spec plus weights
 (`learner.modules`). Until a module is trained, `proxy_value` stands in for its state value in
-the suppression of attention: minus the normalised distance to the goal region, which rises
-wherever a learned value would (it is what the reward of the module pays for).
+the suppression of attention: exp(-normalised distance to the goal region), which rises wherever
+a learned value would (it is what the reward of the module pays for).
 """
 
 from __future__ import annotations
@@ -23,26 +27,35 @@ from msl_env import wrap_angle
 SPEC_VERSION = 1
 
 
+ROLES = ("reach", "keep", "any")
+
+
 @dataclass(frozen=True)
 class VariableGoal:
     """One variable of a module's state space and its goal."""
 
     name: str
+    role: str
+    """``reach``, ``keep`` or ``any`` (see the module docstring)."""
     centre: float | None
-    """Goal value (SI units); None when `arbitrary`."""
+    """Goal value (SI units); None for ``any``."""
     tolerance: float | None
-    """Half-width of the goal region around `centre`; None when `arbitrary`."""
+    """Half-width of the goal region around `centre`; None for ``any``."""
     scale: float
     """Typical spread of the variable while watching (normalises the proxy value and inputs)."""
 
     @property
     def arbitrary(self) -> bool:
-        return self.centre is None
+        return self.role == "any"
 
     def __post_init__(self) -> None:
         feature_index(self.name)
-        if (self.centre is None) != (self.tolerance is None):
-            raise ValueError(f"{self.name}: centre and tolerance must both be set or both None")
+        if self.role not in ROLES:
+            raise ValueError(f"{self.name}: role must be one of {ROLES}, got {self.role!r}")
+        if (self.centre is None) != self.arbitrary or (self.tolerance is None) != self.arbitrary:
+            raise ValueError(
+                f"{self.name}: centre and tolerance are set exactly unless role is 'any'"
+            )
         if self.tolerance is not None and not self.tolerance > 0:
             raise ValueError(f"{self.name}: tolerance must be > 0, got {self.tolerance}")
         if not self.scale > 0:
@@ -72,8 +85,8 @@ class ModuleSpec:
     def __post_init__(self) -> None:
         if not self.variables:
             raise ValueError(f"module {self.name!r} has no variables")
-        if all(v.arbitrary for v in self.variables):
-            raise ValueError(f"module {self.name!r} has no goal: every variable is arbitrary")
+        if not any(v.role == "reach" for v in self.variables):
+            raise ValueError(f"module {self.name!r} reaches nothing: no variable has role 'reach'")
 
     @property
     def variable_names(self) -> tuple[str, ...]:
@@ -94,19 +107,23 @@ class ModuleSpec:
                 ok &= np.abs(v.error(f[:, col])) <= v.tolerance
         return ok
 
-    def goal_distance(self, features: np.ndarray) -> np.ndarray:
-        """(T,) normalised distance to the goal region: sum over goal variables of
+    def goal_distance(
+        self, features: np.ndarray, roles: tuple[str, ...] = ("reach", "keep")
+    ) -> np.ndarray:
+        """(T,) normalised distance to the goal region: sum over the variables with `roles` of
         max(0, |error| - tolerance) / scale; NaN where unobserved."""
         f = np.atleast_2d(np.asarray(features, dtype=float))
         total = np.zeros(len(f))
         for v, col in zip(self.variables, self.columns, strict=True):
-            if not v.arbitrary:
+            if v.role in roles:
                 total += np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0) / v.scale
         return total
 
     def proxy_value(self, features: np.ndarray) -> np.ndarray:
-        """Stand-in state value of an untrained module: minus `goal_distance`."""
-        return -self.goal_distance(features)
+        """Stand-in state value of an untrained module, in (0, 1] like a learned one normalised
+        (`learner.modules.BehaviorModule.value`): exp(-distance to the goal in the *reached*
+        variables), what the module makes progress in (kept ones hold all along)."""
+        return np.exp(-self.goal_distance(features, ("reach",)))
 
     # the ValueModule protocol of learner.suppression
     def value(self, features: np.ndarray) -> np.ndarray:
@@ -116,13 +133,14 @@ class ModuleSpec:
         return {"spec_version": SPEC_VERSION, **asdict(self)}
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+        """Standard JSON: NaN (an unseen variable in `provenance["starts"]`) is written null."""
+        return json.dumps(_nan_to_none(self.to_dict()), indent=2, allow_nan=False)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ModuleSpec:
         data = dict(data)
         version = data.pop("spec_version", None)
-        if version != SPEC_VERSION:
+        if type(version) is not int or version != SPEC_VERSION:
             raise ValueError(
                 f"module spec version {version!r} is not {SPEC_VERSION} (this package's)"
             )
@@ -141,3 +159,13 @@ class ModuleSpec:
         if not isinstance(data, dict):
             raise ValueError("module spec JSON must be an object")
         return cls.from_dict(data)
+
+
+def _nan_to_none(value: Any) -> Any:
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_nan_to_none(v) for v in value]
+    return value

@@ -30,7 +30,10 @@ Engineering choices, each switchable for an ablation:
    equals the attention window length, because attention at t reflects the window of the last N
    samples: the module still explains that attention until its window has moved past the
    arrival at the goal.
-4. **Missing values.** If V_l(t) is NaN (the module's inputs are unobservable), dV = 0 (e holds),
+4. **Leak** (``leak``): e forgets at a rate of one attention window, so it measures whether
+   the demonstrator is *currently* following the module's policy (the paper: "how the observed
+   behaviour follows the policy of the module"); ``leak=1`` is eq. 7 as printed.
+5. **Missing values.** If V_l(t) is NaN (the module's inputs are unobservable), dV = 0 (e holds),
    and the next valid V is differenced against the last valid one, so an occlusion neither
    creates nor destroys evidence.
 
@@ -62,10 +65,10 @@ __all__ = [
 class SuppressionConfig:
     """Parameters of the module reliability (eqs. 6-8) and of the engineering choices."""
 
-    k1: float = 10.0
-    """Gradient of the sigmoid (eq. 6), > 0. With k2 = 0.5 a module at the bound has
-    R_l = sigmoid(5) = 0.993 and evidence s_l = tanh(2.5) = 0.987, i.e. it suppresses attention
-    to about 1.3 %, while a rise of V by 0.1 already gives s_l = 0.46."""
+    k1: float = 20.0
+    """Gradient of the sigmoid (eq. 6), > 0. With the leak, e settles at dV / (1 - leak) while V
+    rises steadily: a value (range 0..1) that rises over a 100-sample segment gives e = 0.1 and
+    evidence tanh(1.0) = 0.76; over a 40-sample segment e = 0.25 and evidence 0.99."""
 
     k2: float = 0.5
     """Bound on |e| (eq. 8), > 0: how much accumulated value change counts as full evidence. For
@@ -84,8 +87,16 @@ class SuppressionConfig:
     samples, so a finished module does not hide what the demonstrator does next."""
 
     hold: int = 10
-    """Consecutive in-goal samples before the option terminates, >= 1; default = the attention
-    window length, since attention reflects the last N samples."""
+    """Samples after first entering the goal before the option terminates, >= 1; default = the
+    attention window length, since attention reflects the last N samples."""
+
+    leak: float = 0.9
+    """Per-sample retention of e, in (0, 1]: ``e(t) = leak * e(t-1) + dV`` (1 = eq. 7 as
+    printed). With a leak, e measures the *recent* rise of V (time constant 1 / (1 - leak) =
+    10 samples, one attention window): a module whose value stalls while the demonstrator does
+    something else stops explaining it, even if the module never reaches its goal (the
+    learned turn module's value rose during a shot's approach, then stayed high and hid the
+    shot's own turn)."""
 
     def __post_init__(self) -> None:
         for name in ("k1", "k2"):
@@ -103,6 +114,8 @@ class SuppressionConfig:
             raise TypeError(f"hold must be an int, got {self.hold!r}")
         if self.hold < 1:
             raise ValueError(f"hold must be >= 1, got {self.hold}")
+        if not (isinstance(self.leak, numbers.Real) and 0 < self.leak <= 1):
+            raise ValueError(f"leak must be in (0, 1], got {self.leak!r}")
 
 
 @dataclass(frozen=True)
@@ -201,9 +214,9 @@ class OnlineSuppression:
             elif not math.isnan(v) and not math.isnan(self._last_v[i]):
                 dv = v - self._last_v[i]
                 if cfg.bound == "clamp":
-                    e = min(max(e + dv, -cfg.k2), cfg.k2)
+                    e = min(max(cfg.leak * e + dv, -cfg.k2), cfg.k2)
                 elif abs(e) <= cfg.k2:
-                    e = e + dv
+                    e = cfg.leak * e + dv
             if not math.isnan(v):
                 self._last_v[i] = v
             self._e[i] = e

@@ -34,7 +34,7 @@ import numpy as np
 from learner.attention import AttentionConfig, OnlineAttention, degree_of_attention
 from learner.feature_noise import CameraNoise, feature_noise_std
 from learner.features import FEATURES, Geometry, OnlineFeatures, angular_mask, demonstrator_features
-from learner.motion import MotionConfig, acting_mask, kick_mask
+from learner.motion import MotionConfig, acting_mask, kick_mask, moving_mask
 from learner.noise_scale import RunningNoiseScale, normalisation_scale, robust_noise_std
 from learner.suppression import (
     OnlineSuppression,
@@ -94,8 +94,8 @@ class EpisodeTrace:
     """(T, F) normalisation used by the attention model."""
     A: np.ndarray
     """(T,) degree of attention before suppression."""
-    acting: np.ndarray
-    """(T,) the demonstrator moves or turns around here."""
+    moving: np.ndarray
+    """(T,) the demonstrator moved or turned over the last motion window."""
     kicks: np.ndarray
     """(T,) a kick launched the ball at this sample."""
 
@@ -109,6 +109,10 @@ class EpisodeTrace:
         values, in_goal = value_traces(modules, self.features)
         return suppress(self.A, values, in_goal, config.suppression).A_hat
 
+    def acting(self, config: WatchConfig) -> np.ndarray:
+        """(T,) the demonstrator moves or turns within one motion window of the sample."""
+        return acting_mask(self.moving, config.motion)
+
     def after_kick(self, config: WatchConfig) -> np.ndarray:
         """(T,) the attention window that follows a recognised kick: the ball is in flight and the
         kicker comes to rest, consequences of the innate primitive rather than a sub-behaviour."""
@@ -121,7 +125,7 @@ class EpisodeTrace:
         """(T,) bool: A_hat above the threshold while the demonstrator acts, outside the
         window that follows a kick."""
         above = self.suppressed(modules, config) > config.threshold
-        return above & self.acting & ~self.after_kick(config)
+        return above & self.acting(config) & ~self.after_kick(config)
 
 
 def _gamma(calibration: RunningNoiseScale) -> np.ndarray:
@@ -169,7 +173,7 @@ def watch_set(
                 noise=n,
                 scale=scale,
                 A=A,
-                acting=acting_mask(obs, config.demonstrator, config.motion, geometry),
+                moving=moving_mask(obs, config.demonstrator, config.motion, geometry),
                 kicks=kicks,
             )
         )
@@ -267,7 +271,7 @@ class Watcher:
             noise=noise,
             scale=scale,
             A=a,
-            acting=acting_mask(obs, self.config.demonstrator, self.config.motion, self.geometry),
+            moving=moving_mask(obs, self.config.demonstrator, self.config.motion, self.geometry),
             kicks=kicks,
         )
         self.traces.append(trace)

@@ -9,13 +9,12 @@ range use the true geometry; only the reported values are noisy.
 
 The camera has 3 observers and 6 objects: at that size numpy's per-call overhead (about 1 us per
 operation on tiny arrays) costs more than the arithmetic, so the geometry is plain Python
-(positions as complex numbers, `math` and `cmath`); only the noise draws (one call for the
+(positions as complex numbers and `math`); only the noise draws (one call for the
 camera, one for odometry) and the final clip use numpy.
 """
 
 from __future__ import annotations
 
-import cmath
 import math
 
 import numpy as np
@@ -115,7 +114,7 @@ class OmniCamera:
             me = points[_ROBOT0 + i]
             local = [(points[k] - me) * to_body for k in plan]
             centre = [abs(z) for z in local]
-            bearing = [cmath.phase(z) for z in local]
+            bearing = [math.atan2(z.imag, z.real) for z in local]  # cmath.phase: subnormal error
             seen = self._visible(plan, centre, bearing, live)
             velocity = complex(vx, vy) * to_body
             odometry = [velocity.real, velocity.imag, turn]

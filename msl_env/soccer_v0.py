@@ -49,10 +49,10 @@ another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: alway
 
 ### Arguments
 
-`parallel_env(scenario="pass", max_cycles=400, render_mode=None, noise=True, config=None)`:
+`parallel_env(scenario="pass", max_cycles=400, render_mode=None, noise=None, config=None)`:
 `config` is a `msl_env.SoccerConfig` (or its dict form) with every physical parameter; `noise`
-switches the sensor noise; `reset(seed, options)` takes the options documented in
-`msl_env.scenarios` (scenario, fixed poses, ball, absent robots).
+(default: the config's) switches the sensor noise; `reset(seed, options)` takes the options
+documented in `msl_env.scenarios` (scenario, fixed poses, ball, absent robots).
 """
 
 from __future__ import annotations
@@ -93,7 +93,7 @@ class raw_env(ParallelEnv, EzPickle):
         scenario: str = "pass",
         max_cycles: int | None = None,
         render_mode: str | None = None,
-        noise: bool = True,
+        noise: bool | None = None,
         config: SoccerConfig | Mapping[str, Any] | None = None,
     ):
         EzPickle.__init__(self, scenario, max_cycles, render_mode, noise, config)
@@ -102,7 +102,7 @@ class raw_env(ParallelEnv, EzPickle):
         config = config or SoccerConfig()
         if not isinstance(config, SoccerConfig):
             raise TypeError(f"config must be a SoccerConfig or a dict, got {type(config).__name__}")
-        if noise != config.sensor.noise:
+        if noise is not None and noise != config.sensor.noise:
             config = dataclasses.replace(
                 config, sensor=dataclasses.replace(config.sensor, noise=noise)
             )

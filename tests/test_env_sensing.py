@@ -1,8 +1,8 @@
 """What the omni-directional camera reports: geometry, noise, occlusion, range, and the frame.
 
 Defaults (`msl_env.config.SensorConfig`): distance noise std 0.005 + 0.005 x range m, bearing
-noise 0.005 rad, heading noise 0.015 rad, odometry noise 0.02; ball seen up to 12 m, robots up to 15 m
-(centre distances); a robot's silhouette hides what lies behind it.
+noise 0.005 rad, heading noise 0.015 rad, odometry noise 0.02; ball seen up to 12 m, robots up
+to 15 m (centre distances); a robot's silhouette hides what lies behind it.
 """
 
 import math

@@ -31,10 +31,11 @@ def two_segment_trace() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def test_termination_suppresses_only_the_explained_segment() -> None:
-    """Default config: the segment-1 peak drops to 1.3 % (e = k2 = 0.5, evidence tanh(2.5)); the
-    option terminates 10 samples after reaching the goal, so the segment-2 peak is untouched."""
+    """Eq. 7 without a leak: the segment-1 peak drops to 1.3 % (e = k2 = 0.5, evidence
+    tanh(2.5)); the option terminates 10 samples after reaching the goal, so the segment-2 peak is
+    untouched."""
     a, values, in_goal = two_segment_trace()
-    out = suppress(a, values, in_goal, SuppressionConfig())
+    out = suppress(a, values, in_goal, SuppressionConfig(k1=10.0, leak=1.0))
     assert out.A_hat[PEAK1] < 0.2 * a[PEAK1]
     assert out.A_hat[PEAK1] == pytest.approx((1 - np.tanh(2.5)) * a[PEAK1])
     assert out.A_hat[PEAK2] == pytest.approx(a[PEAK2], rel=0.05)
@@ -47,7 +48,7 @@ def test_without_termination_the_next_segment_is_hidden_too() -> None:
     demonstrator does something new inside the module's goal, and the segment-2 peak is
     suppressed to 1.3 % as well."""
     a, values, in_goal = two_segment_trace()
-    out = suppress(a, values, in_goal, SuppressionConfig(terminate=False))
+    out = suppress(a, values, in_goal, SuppressionConfig(terminate=False, k1=10.0, leak=1.0))
     assert out.A_hat[PEAK1] < 0.2 * a[PEAK1]
     assert out.A_hat[PEAK2] < 0.2 * a[PEAK2]
     assert out.A_hat[PEAK2] == pytest.approx((1 - np.tanh(2.5)) * a[PEAK2])
@@ -81,8 +82,8 @@ def test_freeze_and_clamp_differ_after_an_overshoot() -> None:
     values = np.array([[0.0, 0.25, 0.5, 0.75, 0.5, 0.25, 0.0]])
     a = np.ones(7)
     in_goal = np.zeros((1, 7), dtype=bool)
-    freeze = suppress(a, values, in_goal, SuppressionConfig(bound="freeze"))
-    clamp = suppress(a, values, in_goal, SuppressionConfig(bound="clamp"))
+    freeze = suppress(a, values, in_goal, SuppressionConfig(bound="freeze", k1=10.0, leak=1.0))
+    clamp = suppress(a, values, in_goal, SuppressionConfig(bound="clamp", k1=10.0, leak=1.0))
     np.testing.assert_array_equal(freeze.e[0], [0, 0.25, 0.5, 0.75, 0.75, 0.75, 0.75])
     np.testing.assert_array_equal(clamp.e[0], [0, 0.25, 0.5, 0.5, 0.25, 0, -0.25])
     assert freeze.R_paper[0, -1] == pytest.approx(1 / (1 + np.exp(-7.5)))
@@ -93,14 +94,19 @@ def test_freeze_and_clamp_differ_after_an_overshoot() -> None:
 
 def test_missing_values_hold_e_and_difference_across_the_gap() -> None:
     values = np.array([[0.0, 0.1, np.nan, np.nan, 0.4, 0.3]])
-    out = suppress(np.ones(6), values, np.zeros((1, 6), dtype=bool), SuppressionConfig(k2=1.0))
+    out = suppress(
+        np.ones(6),
+        values,
+        np.zeros((1, 6), dtype=bool),
+        SuppressionConfig(k1=10.0, k2=1.0, leak=1.0),
+    )
     np.testing.assert_allclose(out.e[0], [0, 0.1, 0.1, 0.1, 0.4, 0.3], atol=1e-15)
 
 
 def test_strongest_module_wins() -> None:
     values = np.array([[0.0, 0.1], [0.0, 0.3], [0.0, -0.5]])
     out = suppress(np.ones(2), values, np.zeros((3, 2), dtype=bool), SuppressionConfig())
-    assert out.factor[1] == pytest.approx(1 - np.tanh(0.5 * 10 * 0.3))
+    assert out.factor[1] == pytest.approx(1 - np.tanh(0.5 * SuppressionConfig().k1 * 0.3))
 
 
 def test_no_modules_leave_attention_unchanged() -> None:
@@ -204,3 +210,19 @@ def test_bad_shapes_raise() -> None:
         online.update(1.0, np.ones(3), np.zeros(2, dtype=bool))
     with pytest.raises(ValueError, match="-1"):
         OnlineSuppression(-1, config)
+
+
+def test_leak_ends_the_evidence_of_a_stalled_module_without_termination() -> None:
+    """A value that rises along segment 1 and then stays flat, with termination off: with the
+    default leak (0.9 per sample) and k1 = 20, e settles at 0.1 along the 100-sample rise
+    (evidence tanh(1) = 0.76: the peak keeps < 50 %), then decays by 0.9^k: 30 samples after the
+    stall the evidence is below 5 % and the segment-2 peak keeps > 95 % of its attention; eq. 7
+    as printed (leak = 1, k1 = 10) keeps e at k2 and hides the peak (1.3 %)."""
+    a, values, in_goal = two_segment_trace()
+    never = np.zeros_like(in_goal)
+    leaky = suppress(a, values, never, SuppressionConfig(terminate=False))
+    literal = suppress(a, values, never, SuppressionConfig(terminate=False, k1=10.0, leak=1.0))
+    assert leaky.A_hat[PEAK1] < 0.5 * a[PEAK1]  # still explains its own segment
+    assert leaky.factor[SEG1_END + 30] > 0.95
+    assert leaky.A_hat[PEAK2] > 0.95 * a[PEAK2]
+    assert literal.A_hat[PEAK2] == pytest.approx((1 - np.tanh(2.5)) * a[PEAK2])

@@ -1,0 +1,464 @@
+"""The options hierarchy: a higher-level value learner sequencing the modules and the kick.
+
+Each learned module is an option (Sutton, Precup & Singh 1999): it can start anywhere, follows
+its greedy policy, and terminates when its goal region is reached, after `option_time_limit`
+seconds, or when its inputs become unobservable. The kick is a primitive option at each of
+`kick_powers`, available when the ball is within 0.3 m ahead: the robot lines up (stops moving
+sideways and creeps onto the ball: its kicker's own short approach), fires, and watches until
+the play ends (the environment's episode ends: ball received, in a goal or out) or `kick_wait`
+seconds pass, and the attempt then ends (a kick commits). The higher level is a torchrl DQN
+(`DQNLoss`, double DQN, soft target updates, a replay buffer) over the SMDP: an option that ran
+k decisions returns the discounted sum of its rewards and bootstraps with gamma^k (torchrl's
+TD(0) estimator reads ``steps_to_next_obs``).
+
+The other robots play the parts they played in the demonstrations (`partners`: the receiver
+receives); the observer takes the demonstrator's place.
+
+An option can only be chosen in its initiation set (`OptionsTask.available`, passed to torchrl
+as an action mask): a module not already at its goal, a kick with the ball just ahead.
+
+Its state is what the observer knows of its own situation: every module's value (squashed by
+tanh) and goal flag, and the encoded variables of every module and of the result. Its reward is
+the *observed result reproduced* (`learner.outcome`): +1 when the attempt's final state is in
+the result region in the observer's own view (the result was inferred from the demonstrations'
+final states), -0.01 per decision. The true scenario success of the environment is
+recorded for evaluation only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from learner.features import relational_features
+from learner.modules import BehaviorModule
+from learner.practice import encode, input_size
+from learner.primitives import DECISION_REPEAT, kick_action, primitive_action
+from learner.spec import ModuleSpec
+from msl_env import AGENTS, SoccerConfig, observation_layout
+from msl_env.scenarios import resolve_options
+
+
+@dataclass(frozen=True)
+class HierarchyConfig:
+    """The option set and the higher-level learner."""
+
+    kick_powers: tuple[float, ...] = (0.3, 0.4, 0.5, 0.65, 0.8, 1.0)
+    """Kick options, as fractions of the full kick speed (2.4 to 8 m/s)."""
+    option_time_limit: float = 6.0
+    """Seconds after which a module option is interrupted."""
+    episode_time_limit: float = 20.0
+    """Seconds after which an attempt is truncated."""
+    kick_wait: float = 5.0
+    """Seconds to watch the ball after a kick before the attempt ends."""
+    step_cost: float = 0.01
+    """Reward per decision (negative)."""
+    gamma: float = 0.97
+    """Discount per decision (0.1 s)."""
+    episodes: int = 400
+    """Training attempts."""
+    hidden: tuple[int, ...] = (64, 64)
+    lr: float = 1e-3
+    batch_size: int = 64
+    updates_per_episode: int = 8
+    eps_start: float = 1.0
+    eps_end: float = 0.05
+    eps_fraction: float = 0.6
+    tau: float = 0.02
+
+
+@dataclass
+class HierarchyStats:
+    episodes: int = 0
+    env_steps: int = 0
+    updates: int = 0
+    curve: list[dict] = field(default_factory=list)
+
+
+_BALL = [
+    observation_layout("observer").index(f"ball.{k}") for k in ("distance", "bearing", "visible")
+]
+_ODOMETRY = [
+    observation_layout("observer").index(f"odometry.{k}") for k in ("vx", "vy", "turn_rate")
+]
+
+
+class OptionsTask:
+    """The observer attempting a behaviour with its options (no rendering, no gym: the higher
+    level runs few, long steps, so its collection loop is written out below)."""
+
+    def __init__(
+        self,
+        modules: list[BehaviorModule],
+        result: ModuleSpec,
+        scenario: str,
+        config: HierarchyConfig,
+        env_config: SoccerConfig | None = None,
+        render_mode: str | None = None,
+        partners: dict[str, str] | None = None,
+    ):
+        from demonstrators import make_policy
+        from msl_env import soccer_v0
+
+        self.partners = {a: make_policy(name, a) for a, name in (partners or {}).items()}
+        self.modules = modules
+        self.result = result
+        self.scenario = scenario
+        self.config = config
+        self.soccer = soccer_v0.parallel_env(
+            scenario=scenario, config=env_config, render_mode=render_mode
+        )
+        self.n_options = len(modules) + len(config.kick_powers)
+        self.decision_dt = self.soccer.config.dt * DECISION_REPEAT
+        self.frames: list[np.ndarray] = []
+        self.render_mode = render_mode
+
+    @property
+    def option_names(self) -> list[str]:
+        return [m.name for m in self.modules] + [f"kick@{p:.2f}" for p in self.config.kick_powers]
+
+    def state_size(self) -> int:
+        return (
+            2 * len(self.modules)
+            + sum(input_size(m.spec) for m in self.modules)
+            + input_size(self.result)
+        )
+
+    # ---------------------------------------------------------------------------------- state
+    def _features(self) -> np.ndarray:
+        relational = relational_features(self._obs[None], None, "receiver", agent="observer")[0]
+        return np.append(relational, np.nan)
+
+    def state(self) -> np.ndarray:
+        f = self._features()
+        parts = []
+        for m in self.modules:
+            v = m.value(f[None])[0]
+            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.in_goal(f[None])[0])]
+        parts += [x for m in self.modules for x in encode(m.spec, f[None])[0]]
+        parts += list(encode(self.result, f[None])[0])
+        return np.asarray(parts, dtype=np.float32)
+
+    # ---------------------------------------------------------------------------------- reset
+    def reset(self, seed: int) -> np.ndarray:
+        """A scenario start with the observer where the demonstrator would start; the passer is
+        absent, the `partners` play their parts (as they did in the demonstrations) and any
+        other robot stands still."""
+        rng = np.random.default_rng(seed)
+        start = resolve_options({"scenario": self.scenario}, self.scenario, self.soccer.config, rng)
+        poses = {a: tuple(start.poses[AGENTS.index(a)]) for a in AGENTS}
+        poses["observer"] = poses.pop("passer")
+        obs, _ = self.soccer.reset(
+            seed=int(rng.integers(2**31)),
+            options={
+                "scenario": self.scenario,
+                "poses": poses,
+                "ball": tuple(start.ball[:2]),
+                "absent": ["passer"],
+            },
+        )
+        self._obs = obs["observer"]
+        self._partner_obs = {a: obs[a] for a in self.partners}
+        for k, policy in enumerate(self.partners.values()):
+            policy.reset(seed=seed + k)
+        self.elapsed = 0.0
+        self.env_steps = 0
+        self.success = False
+        self.reached = False
+        self.kicked = False
+        self.frames = []
+        self._record()
+        return self.state()
+
+    def _record(self) -> None:
+        if self.render_mode == "rgb_array":
+            self.frames.append(self.soccer.render())
+
+    def _control(self, action: np.ndarray) -> bool:
+        """One control step of the observer; True when the episode is over."""
+        actions = {a: np.zeros(4, np.float32) for a in self.soccer.agents}
+        actions["observer"] = action
+        for agent, policy in self.partners.items():
+            actions[agent] = policy.act(self._partner_obs[agent])
+        obs, _, _, _, infos = self.soccer.step(actions)
+        self._obs = obs["observer"]
+        self._partner_obs = {a: obs[a] for a in self.partners if a in obs}
+        self.env_steps += 1
+        self.elapsed += self.soccer.config.dt
+        info = infos["observer"]
+        self.kicked = info["kicked"]
+        self.success = self.success or info["success"]
+        self._record()
+        return not self.soccer.agents or info["ball_out"] or info["goal"] or info["own_goal"]
+
+    # ----------------------------------------------------------------------------------- step
+    def step(self, option: int) -> tuple[np.ndarray, float, bool, bool, int]:
+        """Run `option` to its end: (state, discounted reward, terminated, truncated, decisions)."""
+        c = self.config
+        reward, discount, decisions, over = 0.0, 1.0, 0, False
+        if option < len(self.modules):
+            module = self.modules[option]
+            limit = round(c.option_time_limit / self.decision_dt)
+            while decisions < limit and not over:
+                f = self._features()
+                if module.in_goal(f[None])[0] or np.isnan(f[module.spec.columns]).any():
+                    break
+                act = primitive_action(module.act(f[None]), self.soccer.config.robot)
+                for _ in range(DECISION_REPEAT):
+                    over = over or self._control(act)
+                reward += discount * -c.step_cost
+                discount *= c.gamma
+                decisions += 1
+            if decisions == 0:  # nothing to do (already at the goal): stand still one decision
+                over = self._idle()
+                reward -= c.step_cost
+                decisions = 1
+        elif not self._kick_available():
+            over = self._idle()  # outside the kick's initiation set: a wasted decision
+            reward -= c.step_cost
+            decisions = 1
+        else:
+            over = self._line_up()
+            over = over or self._control(kick_action(c.kick_powers[option - len(self.modules)]))
+            kicked = self.kicked
+            over = over or self._control(primitive_action(0, self.soccer.config.robot))
+            reward += -c.step_cost
+            decisions = 1
+            if kicked:  # the ball is away: watch it until the play ends or `kick_wait` passes
+                still = primitive_action(0, self.soccer.config.robot)
+                waited = 0.0
+                while not over and waited < c.kick_wait:
+                    over = self._control(still)
+                    waited += self.soccer.config.dt
+                decisions, over = max(1, round(waited / self.decision_dt)), True
+        truncated = not over and self.elapsed >= c.episode_time_limit
+        if over or truncated:  # the result is judged on the final state, as it was inferred
+            self.reached = self._reached()
+            if self.reached:
+                reward += discount * 1.0
+        return self.state(), reward, over, truncated, decisions
+
+    def available(self) -> np.ndarray:
+        """(n_options,) bool: the options whose initiation set holds the current state. A module
+        is available unless its goal already holds (it would terminate at once); a kick when the
+        ball is within 0.3 m ahead. At least one option is always available."""
+        f = self._features()[None]
+        mask = np.array(
+            [not bool(m.in_goal(f)[0]) for m in self.modules]
+            + [self._kick_available()] * len(self.config.kick_powers)
+        )
+        return mask if mask.any() else np.ones_like(mask)
+
+    def _kick_available(self) -> bool:
+        """The kick's initiation set: the ball seen within 0.3 m ahead (within 30 degrees)."""
+        d, bearing, visible = (self._obs[i] for i in _BALL)
+        return visible > 0.5 and d <= 0.3 and abs(bearing) <= 0.5
+
+    def _line_up(self, limit: float = 1.5) -> bool:
+        """The kick primitive's own approach (at most `limit` s): stop sideways motion and
+        turning, and creep forward without pushing (0.25 m/s while the ball is more than 3 cm
+        away), strafing at most 0.1 m/s to centre the ball, until the ball sits in the kick zone
+        with the robot moving straight. The kicker launches the ball with the robot's velocity
+        added: a module may end while orbiting sideways at 0.6 m/s, which would send a 2.4 m/s
+        pass 14 degrees off its line."""
+        robot = self.soccer.config.robot
+        waited, over = 0.0, False
+        while not over and waited < limit:
+            d, bearing, visible = (self._obs[i] for i in _BALL)
+            _, vy, turn = (self._obs[i] for i in _ODOMETRY)
+            if visible < 0.5 or abs(bearing) > 1.2:
+                break  # no ball ahead to kick
+            in_zone = (
+                d <= robot.kick_zone_depth - 0.02
+                and abs(bearing) < robot.kick_zone_half_angle - 0.05
+            )
+            if in_zone and abs(vy) < 0.15 and abs(turn) < 0.3:
+                break
+            centre = d + robot.radius + self.soccer.config.ball.radius
+            lateral = float(np.clip(centre * math.sin(bearing), -0.1, 0.1))
+            forward = 0.25 if d > 0.03 else 0.0
+            creep = np.array(
+                [forward / robot.max_speed, lateral / robot.max_speed, 0.0, -1.0], np.float32
+            )
+            over = self._control(creep)
+            waited += self.soccer.config.dt
+        return over
+
+    def _idle(self) -> bool:
+        """Stand still for one decision (an option that had nothing to do still takes time)."""
+        still = primitive_action(0, self.soccer.config.robot)
+        over = False
+        for _ in range(DECISION_REPEAT):
+            over = over or self._control(still)
+        return over
+
+    def _reached(self) -> bool:
+        return bool(self.result.in_goal(self._features()[None])[0])
+
+
+class Hierarchy:
+    """The higher-level Q-network over options, with its training and evaluation."""
+
+    def __init__(self, task: OptionsTask, network: torch.nn.Module | None = None):
+        from torchrl.modules import MLP
+
+        self.task = task
+        self.network = network or MLP(
+            in_features=task.state_size(),
+            out_features=task.n_options,
+            num_cells=list(task.config.hidden),
+        )
+        self.stats = HierarchyStats()
+
+    def choose(self, state: np.ndarray, available: np.ndarray | None = None) -> int:
+        """The greedy option among the available ones (default: the task's current mask)."""
+        mask = self.task.available() if available is None else available
+        with torch.no_grad():
+            q = self.network(torch.from_numpy(state[None]))[0].numpy()
+        return int(np.argmax(np.where(mask, q, -np.inf)))
+
+    def evaluate(self, episodes: int = 100, seed: int = 20_000) -> dict:
+        """Greedy attempts: the env's true success and the inferred result, with trial counts."""
+        task = self.task
+        true_success = reached = 0
+        for k in range(episodes):
+            state, done = task.reset(seed + k), False
+            while not done:
+                state, _, terminated, truncated, _ = task.step(self.choose(state))
+                done = terminated or truncated
+            true_success += int(task.success)
+            reached += int(task.reached)
+        return {
+            "episodes": episodes,
+            "successes": true_success,
+            "success_rate": true_success / episodes,
+            "result_reached": reached,
+        }
+
+    def train(
+        self, seed: int = 0, on_episode=None, eval_every: int = 100, eval_episodes: int = 20
+    ) -> HierarchyStats:
+        from tensordict import TensorDict
+        from torchrl.data import Categorical, LazyTensorStorage, ReplayBuffer
+        from torchrl.modules import QValueActor
+        from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
+
+        c = self.task.config
+        torch.manual_seed(seed)
+        rng = np.random.default_rng(seed)
+        spec = Categorical(self.task.n_options)
+        actor = QValueActor(
+            self.network, in_keys=["observation"], spec=spec, action_mask_key="action_mask"
+        )
+        loss = DQNLoss(actor, action_space=spec, delay_value=True, double_dqn=True)
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=c.gamma)
+        updater = SoftUpdate(loss, tau=c.tau)
+        optimiser = torch.optim.Adam(loss.parameters(), lr=c.lr)
+        buffer = ReplayBuffer(storage=LazyTensorStorage(20_000), batch_size=c.batch_size)
+        anneal = max(1, int(c.eps_fraction * c.episodes))
+        for episode in range(c.episodes):
+            eps = c.eps_start + (c.eps_end - c.eps_start) * min(1.0, episode / anneal)
+            state, done, rows = self.task.reset(int(rng.integers(2**31))), False, []
+            mask = self.task.available()
+            while not done:
+                explore = rng.random() < eps
+                option = (
+                    int(rng.choice(np.flatnonzero(mask))) if explore else self.choose(state, mask)
+                )
+                nxt, reward, terminated, truncated, k = self.task.step(option)
+                next_mask = self.task.available()
+                rows.append((state, option, reward, nxt, terminated, truncated, k, mask, next_mask))
+                state, mask, done = nxt, next_mask, terminated or truncated
+            self.stats.env_steps += self.task.env_steps
+            buffer.extend(_transitions(rows, TensorDict))
+            if len(buffer) >= c.batch_size:
+                for _ in range(c.updates_per_episode):
+                    losses = loss(buffer.sample())
+                    optimiser.zero_grad()
+                    losses["loss"].backward()
+                    optimiser.step()
+                    updater.step()
+                    self.stats.updates += 1
+            self.stats.episodes += 1
+            if eval_every and (episode + 1) % eval_every == 0:
+                point = self.evaluate(eval_episodes, seed=90_000 + episode)
+                self.stats.curve.append(
+                    {"episodes": episode + 1, "env_steps": self.stats.env_steps, **point}
+                )
+            if on_episode is not None:
+                on_episode(episode)
+        return self.stats
+
+
+def _transitions(rows, tensordict_cls):
+    """The SMDP transitions of one attempt as a torchrl batch (``steps_to_next_obs`` = k; the
+    initiation sets as ``action_mask`` now and next, so targets maximise over available
+    options only)."""
+    n = len(rows)
+    obs = torch.as_tensor(np.stack([r[0] for r in rows]))
+    nxt = torch.as_tensor(np.stack([r[3] for r in rows]))
+    action = torch.as_tensor([r[1] for r in rows], dtype=torch.long)
+    reward = torch.as_tensor([[r[2]] for r in rows], dtype=torch.float32)
+    terminated = torch.as_tensor([[r[4]] for r in rows])
+    truncated = torch.as_tensor([[r[5]] for r in rows])
+    steps = torch.as_tensor([[float(r[6])] for r in rows])
+    mask = torch.as_tensor(np.stack([r[7] for r in rows]))
+    next_mask = torch.as_tensor(np.stack([r[8] for r in rows]))
+    return tensordict_cls(
+        {
+            "observation": obs,
+            "action": action,
+            "action_mask": mask,
+            "steps_to_next_obs": steps,
+            "next": {
+                "observation": nxt,
+                "action_mask": next_mask,
+                "reward": reward,
+                "terminated": terminated,
+                "truncated": truncated,
+                "done": terminated | truncated,
+            },
+        },
+        batch_size=[n],
+    )
+
+
+def load_hierarchy(
+    repertoire,
+    name: str,
+    modules: list[BehaviorModule],
+    config: HierarchyConfig,
+    env_config: SoccerConfig | None = None,
+    render_mode: str | None = None,
+) -> Hierarchy:
+    """Rebuild the stored hierarchy `name` over `modules` (the ones it was trained with)."""
+    from torchrl.modules import MLP
+
+    info = repertoire.network_info(name)
+    result = repertoire.spec(name)
+    by_name = {m.name: m for m in modules}
+    names = [o for o in info["options"] if not o.startswith("kick@")]
+    missing = [n for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"hierarchy {name!r} needs modules {missing}, which are not given")
+    config = dataclasses.replace(
+        config, kick_powers=tuple(info["kick_powers"]), hidden=tuple(info["hidden"])
+    )
+    task = OptionsTask(
+        [by_name[n] for n in names],
+        result,
+        info["scenario"],
+        config,
+        env_config,
+        render_mode,
+        partners=info.get("partners", {}),
+    )
+    network = MLP(
+        in_features=info["state_size"], out_features=task.n_options, num_cells=list(info["hidden"])
+    )
+    repertoire.load_weights(name, network)
+    return Hierarchy(task, network)

@@ -1,0 +1,199 @@
+"""The run report: ``report.md`` (and a plain ``report.html``) with Table I next to the paper's,
+the figures of the paper regenerated from this run, learning curves, success rates with their
+trial counts, and links to the GIFs."""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+
+import numpy as np
+
+from demonstrators import DemonstrationSet
+from learner.repertoire import Repertoire, atomic_write_text
+from learner.report.figures import attention_figure, information_figure, learning_curves
+from learner.report.table_one import PAPER_TABLE_I, describe, matches
+from learner.spec import ModuleSpec
+
+
+def _read(root: Path, *parts: str):
+    path = root.joinpath(*parts)
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _goals(spec: ModuleSpec) -> str:
+    return "<br>".join(f"{n}: {g}" for n, g in describe(spec))
+
+
+def _table_one(specs: list[ModuleSpec]) -> list[str]:
+    lines = [
+        "| paper module | paper: variable = goal | ours | our variables (goal, role) |",
+        "|---|---|---|---|",
+    ]
+    for paper_name, variables in PAPER_TABLE_I.items():
+        paper = "<br>".join(f"{k} = {v}" for k, v in variables.items())
+        found = [s for s in specs if matches(s, paper_name)]
+        if found:
+            lines.append(
+                f"| {paper_name} | {paper} | {found[0].name} (match) | {_goals(found[0])} |"
+            )
+        else:
+            lines.append(f"| {paper_name} | {paper} | no match | |")
+    lines += [
+        "",
+        "All discovered modules (roles: reach = changed on the way in, keep = held all along,",
+        "any = Table I's arbitrary):",
+        "",
+        "| module | behaviour | variables (goal, role) | information (nats) | recurrence |",
+        "|---|---|---|---|---|",
+    ]
+    for s in specs:
+        lines.append(
+            f"| {s.name} | {s.behavior} | {_goals(s)} | {s.information:.4f} | {s.recurrence:.2f} |"
+        )
+    return lines
+
+
+def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[str]:
+    """Figs. 4(a)/7(a) (attention over episode 0) and 4(b)/7(b) (information)."""
+    figures, lines = root / "figures", []
+    demos, watched = root / "demos" / f"{behavior}.npz", root / "watch" / f"{behavior}.npz"
+    if demos.exists() and watched.exists():
+        labels = DemonstrationSet.load(demos).phase_labels("passer", 0)
+        boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
+        with np.load(watched) as w:
+            A, A_hat = w["A_0"], w["A_hat_0"]
+        title = f"{behavior}: degree of attention, episode 0"
+        fig = attention_figure(
+            A, A_hat, threshold, boundaries, title, figures / f"attention_{behavior}.png"
+        )
+        lines += [f"![attention]({fig.relative_to(root)})", ""]
+    single = disc["rounds"][0].get("single", {}) if disc["rounds"] else {}
+    chosen = [
+        ("+".join(r["chosen"]["space"]), r["chosen"]["corrected"])
+        for r in disc["rounds"]
+        if r["chosen"]
+    ]
+    fig = information_figure(
+        single, chosen, f"{behavior}: information", figures / f"information_{behavior}.png"
+    )
+    return [*lines, f"![information]({fig.relative_to(root)})", ""]
+
+
+def _row(name: str, evaluation: dict) -> str:
+    ev = evaluation
+    return f"| {name} | {ev['successes']} | {ev['episodes']} | {ev['success_rate']:.2f} |"
+
+
+def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[str]:
+    lines = [f"## {behavior}", ""]
+    disc = _read(root, "discovery", f"{behavior}.json")
+    if disc:
+        seg, result = disc.get("segmentation"), ModuleSpec.from_dict(disc["result"])
+        lines += [
+            f"Repertoire before watching: {disc['existing'] or 'empty'}; new modules: "
+            f"{disc['new'] or 'none'}; the choice stopped changing after episode "
+            f"{disc['stable_since_episode']}.",
+            "",
+            f"Inferred result (the hierarchy's reward): {_goals(result)}.",
+            "",
+        ]
+        if seg:
+            lines += [
+                f"Segmentation against the true phases (within {seg['margin_s']} s): precision "
+                f"{seg['precision']:.2f}, recall {seg['recall']:.2f}, F1 {seg['f1']:.2f} "
+                f"({seg['boundaries']} boundaries).",
+                "",
+            ]
+        lines += _figures(root, behavior, disc, threshold)
+    lines += ["| learner | successes | trials | rate |", "|---|---|---|---|"]
+    curves = {}
+    for name, ev in entry.get("modules", {}).items():
+        lines.append(_row(f"module {name} (random starts)", ev))
+        training = _read(root, "training", f"{name}.json")
+        curves[name] = [(2 * p["frames"], p["success_rate"]) for p in training["stats"]["curve"]]
+    h = entry.get("hierarchy")
+    if h:
+        lines.append(_row(f"integrated {behavior} (env success)", h))
+        hier = _read(root, "hierarchy", f"{behavior}.json")
+        curves[f"hierarchy {behavior}"] = [
+            (p["env_steps"], p["success_rate"]) for p in hier["stats"]["curve"]
+        ]
+    lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
+    fig = learning_curves(
+        curves,
+        "env steps",
+        f"{behavior}: learning curves",
+        root / "figures" / f"curves_{behavior}.png",
+    )
+    lines += [f"![curves]({fig.relative_to(root)})", ""]
+    media = root / "media"
+    for gif in sorted(media.glob("*.gif")) if media.exists() else []:
+        if gif.stem == behavior or gif.stem in (disc or {}).get("new", []):
+            lines += [f"![{gif.stem}]({gif.relative_to(root)})", ""]
+    return lines
+
+
+def write_report(root: str | Path) -> Path:
+    """Assemble the report of the run in `root` from its saved artefacts."""
+    root = Path(root)
+    (root / "figures").mkdir(exist_ok=True)
+    config = _read(root, "config.json") or {}
+    summary = _read(root, "summary.json") or {"behaviors": {}}
+    repertoire = Repertoire(root / "repertoire")
+    names = [n for n in repertoire.names() if repertoire.network_info(n).get("kind") == "mlp"]
+    specs = [repertoire.spec(n) for n in names]
+    threshold = config.get("watch", {}).get("threshold", 0.2)
+    lines = [
+        "# Learning soccer behaviours by watching: run report",
+        "",
+        f"Behaviours: {', '.join(config.get('behaviors', []))}; {config.get('episodes')} "
+        f"demonstrations each; seed {config.get('seed')}; "
+        f"wall time {summary.get('seconds', 0.0):.0f} s.",
+        "",
+        "## Discovered modules (the paper's Table I)",
+        "",
+        *_table_one(specs),
+        "",
+    ]
+    for behavior, entry in summary["behaviors"].items():
+        lines += _behavior(root, behavior, entry, threshold)
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(root / "report.md", text)
+    atomic_write_text(root / "report.html", _html(text))
+    return root / "report.md"
+
+
+def _html(markdown: str) -> str:
+    """A plain rendering of the report's own markdown subset (headings, tables, images)."""
+    out = [
+        "<!doctype html><meta charset='utf-8'><title>run report</title>",
+        "<body style='font-family:sans-serif'>",
+    ]
+    table = False
+    for line in markdown.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if set("".join(cells)) <= {"-"}:
+                continue
+            if not table:
+                out.append("<table border=1 cellspacing=0 cellpadding=3>")
+                table = True
+            row = "".join(f"<td>{html.escape(c).replace('&lt;br&gt;', '<br>')}</td>" for c in cells)
+            out.append(f"<tr>{row}</tr>")
+            continue
+        if table:
+            out.append("</table>")
+            table = False
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+        elif line.startswith("!["):
+            src = line[line.index("(") + 1 : -1]
+            out.append(f"<p><img src='{html.escape(src)}' style='max-width:900px'></p>")
+        elif line:
+            out.append(f"<p>{html.escape(line)}</p>")
+    if table:
+        out.append("</table>")
+    return "\n".join(out) + "\n</body>\n"
