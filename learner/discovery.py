@@ -56,8 +56,11 @@ class DiscoveryConfig:
     """Circularly shifted label copies for the chance level of the information."""
     spread: float = 2.0
     """Chance level = surrogate mean + this many surrogate standard deviations."""
-    min_information: float = 0.005
-    """Corrected information (nats) a space needs before a module is made."""
+    min_information: float = 0.002
+    """Corrected information (nats) a space needs before a module is made. The correction
+    already subtracts chance plus two surrogate standard deviations, so this only guards
+    against modules that explain next to nothing; at 0.005 the shot's own turn (0.002-0.008,
+    its attention partly overlaps the kick) was missed in 2 of 3 seeds."""
     min_recurrence: float = 0.3
     """Share of demonstrations that must reach the goal at a remarkable sample."""
     smaller_within: float = 0.1
@@ -69,12 +72,13 @@ class DiscoveryConfig:
     on the way in, else ``keep`` (held there all along, as the turn keeps the ball at the
     kicker)."""
     keep_noise: float = 2.0
-    """A variable outside the chosen space joins the goal as ``keep`` when the demonstrations
-    hold it at one value up to the observer's noise: its spread at the goal samples (median
-    absolute deviation about their centre, circular for angles) is at most this many times its
-    predicted noise std there, and it did not change on the way in. The ball at the kicker
-    through the turn qualifies (distance 0.7, angle 1.3 noise stds); the receiver's distance,
-    different in every demonstration, does not (20)."""
+    """A variable outside the chosen space joins the goal when the demonstrations all end the
+    segment at one value of it, up to the observer's noise: its spread at the goal samples
+    (median absolute deviation about their centre, circular for angles) is at most this many
+    times its predicted noise std there. It joins as ``reach`` if it changed on the way in (the
+    angle to the ball at the end of the approach) and as ``keep`` if not (the ball at the kicker
+    through the turn: distance 0.6, angle 1.1 noise stds). The receiver's distance, different in
+    every demonstration, does not join (20 noise stds)."""
     tolerance_quantile: float = 0.9
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
     max_modules: int = 4
@@ -323,15 +327,19 @@ def _role(
         if other != name:
             others &= data.bins[:, feature_index(other)] == b
     constrained = len(goal_bins) > 1 or not in_space
-    share = float(np.mean(data.bins[others, col] == goal_bin)) if others.any() else 1.0
+    observed = others & (data.bins[:, col] >= 0)  # an unseen value is no vote either way
+    share = float(np.mean(data.bins[observed, col] == goal_bin)) if observed.any() else 1.0
     if constrained and share < config.arbitrary_share:
         return "any" if in_space else None
     if not achievement:
         return "reach"
-    moved = float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[at_goal]))
-    if moved >= config.arbitrary_share:
-        return "reach" if in_space else None
-    return "keep"
+    seen = at_goal & (data.bins[:, col] >= 0)
+    moved = (
+        float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[seen]))
+        if seen.any()
+        else 0.0
+    )
+    return "reach" if moved >= config.arbitrary_share else "keep"
 
 
 def _spread(name: str, values: np.ndarray) -> float:

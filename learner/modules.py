@@ -30,11 +30,11 @@ import numpy as np
 import torch
 from tensordict.nn import TensorDictSequential
 
-from learner.practice import PracticeConfig, PracticeEnv, encode, input_size
+from learner.practice import PracticeConfig, PracticeEnv, encode, input_size, potential
 from learner.primitives import PRIMITIVE_NAMES
 from learner.repertoire import Repertoire, atomic_torch_save
 from learner.spec import ModuleSpec
-from msl_env import SoccerConfig
+from msl_env import RobotConfig, SoccerConfig
 
 
 @dataclass(frozen=True)
@@ -87,8 +87,11 @@ class TrainingStats:
     """Learning-curve points: frames, success rate, mean return."""
     seconds: float = 0.0
     value_range: tuple[float, float] = (0.0, 1.0)
-    """5th and 95th percentile of max_a Q over states of greedy practice: `value` maps them to
-    0 and 1, so every module's value has the scale the suppression's k1 and k2 assume."""
+    """5th and 95th percentile of the unshaped value over states of greedy practice: `value`
+    maps them to 0 and 1, so every module's value has the scale the suppression assumes."""
+    shaping: float = 0.0
+    """Weight of the practice's potential; the learned Q includes the potential's future gains,
+    so the value of reaching the goal is Q + phi (Ng et al. 1999)."""
 
 
 def _mlp(spec: ModuleSpec, hidden: tuple[int, ...]) -> torch.nn.Module:
@@ -117,13 +120,20 @@ class BehaviorModule:
         with torch.no_grad():
             return self.network(torch.from_numpy(encode(self.spec, features))).numpy()
 
+    def unshaped_value(self, features: np.ndarray) -> np.ndarray:
+        """(T,) max_a Q + phi: with potential-based shaping the learned Q(s) is the task's value
+        minus phi(s), which is *higher* far from the goal; adding phi back gives the value of
+        reaching the goal, which rises as the demonstrator approaches it."""
+        q = self.q_values(features).max(axis=1)
+        return q + potential(self.spec, features, RobotConfig(), self.stats.shaping)
+
     def value(self, features: np.ndarray) -> np.ndarray:
-        """(T,) state value max_a Q, mapped so the practice range `value_range` is 0..1; NaN
-        where a goal variable is unobserved."""
+        """(T,) `unshaped_value` mapped so its practice range `value_range` is 0..1; NaN where a
+        goal variable is unobserved. This is what the suppression of attention uses."""
         lo, hi = self.stats.value_range
-        q = (self.q_values(features).max(axis=1) - lo) / max(hi - lo, 1e-6)
+        v = (self.unshaped_value(features) - lo) / max(hi - lo, 1e-6)
         observed = ~np.isnan(np.atleast_2d(features)[:, self.spec.columns]).any(axis=1)
-        return np.where(observed, q, np.nan)
+        return np.where(observed, v, np.nan)
 
     def in_goal(self, features: np.ndarray) -> np.ndarray:
         return self.spec.in_goal(features)
@@ -271,6 +281,7 @@ def train_module(
                 network.load_state_dict(best[1])  # keep the best evaluated weights
         env.close()
         stats.seconds = time.perf_counter() - started
+        stats.shaping = practice.shaping
         module = BehaviorModule(spec, network, stats)
         stats.value_range = _value_range(module, practice, env_config, seed + 70_000)
         return module
@@ -287,18 +298,16 @@ def _value_range(
 ) -> tuple[float, float]:
     """5th/95th percentile of max_a Q over the states of `episodes` greedy attempts."""
     env = PracticeEnv(module.spec, practice, env_config)
-    inputs = []
+    features = []
     for k in range(episodes):
         obs, _ = env.reset(seed=seed + k)
         done = False
         while not done:
-            inputs.append(obs)
+            features.append(env.features)
             obs, _, terminated, truncated, _ = env.step(module.act_encoded(obs))
             done = terminated or truncated
     env.close()
-    with torch.no_grad():
-        v = module.network(torch.from_numpy(np.asarray(inputs))).max(dim=1).values.numpy()
-    lo, hi = np.percentile(v, [5, 95])
+    lo, hi = np.percentile(module.unshaped_value(np.asarray(features)), [5, 95])
     return float(lo), float(hi)
 
 
@@ -350,6 +359,7 @@ def load_module(repertoire: Repertoire, name: str) -> BehaviorModule:
     known = {k: stats[k] for k in ("frames", "updates", "curve", "seconds") if k in stats}
     if "value_range" in stats:
         known["value_range"] = tuple(stats["value_range"])
+    known["shaping"] = stats.get("shaping", 0.0)
     return BehaviorModule(spec, network, TrainingStats(**known))
 
 

@@ -45,7 +45,7 @@ from gymnasium import spaces
 from learner.features import ANGULAR, FEATURES, relational_features
 from learner.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
 from learner.spec import ModuleSpec
-from msl_env import SoccerConfig
+from msl_env import RobotConfig, SoccerConfig
 
 _FIELD_X, _FIELD_Y = 7.0, 4.5  # where practice balls are placed (inside the 18 x 12 m lines)
 
@@ -72,6 +72,23 @@ class PracticeConfig:
     def __post_init__(self) -> None:
         if not (self.time_limit > 0 and 0 < self.gamma <= 1 and 0 <= self.observed_share <= 1):
             raise ValueError("time_limit must be > 0, gamma in (0, 1], observed_share in [0, 1]")
+
+
+def potential(
+    spec: ModuleSpec, features: np.ndarray, robot: RobotConfig, shaping: float
+) -> np.ndarray:
+    """(T,) phi: minus `shaping` times the seconds the body needs at least to close the goal's
+    errors (each distance beyond tolerance at top speed, each angle at the top turn rate);
+    unobserved variables count 0."""
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    seconds = np.zeros(len(f))
+    for v, col in zip(spec.variables, spec.columns, strict=True):
+        if v.arbitrary:
+            continue
+        excess = np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0)
+        rate = robot.max_turn_rate if v.name in ANGULAR else robot.max_speed
+        seconds += np.nan_to_num(excess / rate, nan=0.0)
+    return -shaping * seconds
 
 
 def needs_receiver(spec: ModuleSpec) -> bool:
@@ -258,17 +275,18 @@ class PracticeEnv(gymnasium.Env):
                 return True
         return False
 
+    @property
+    def features(self) -> np.ndarray:
+        """The observer's own variables after the last reset or step."""
+        return self._features.copy()
+
     def potential(self, features: np.ndarray) -> float:
-        """phi: minus `shaping` times the seconds the body needs at least to close the goal's
-        errors (each distance beyond tolerance at top speed, each angle at the top turn rate)."""
-        robot = self.soccer.config.robot
-        seconds = 0.0
-        for v, col in zip(self.module_spec.variables, self.module_spec.columns, strict=True):
-            if v.arbitrary or np.isnan(features[col]):
-                continue
-            excess = max(abs(float(v.error(features[col]))) - v.tolerance, 0.0)
-            seconds += excess / (robot.max_turn_rate if v.name in ANGULAR else robot.max_speed)
-        return -self.config.shaping * seconds
+        """phi of one feature vector (see `potential`)."""
+        return float(
+            potential(
+                self.module_spec, features[None], self.soccer.config.robot, self.config.shaping
+            )[0]
+        )
 
     def _shaping(self, before: np.ndarray, after: np.ndarray) -> float:
         return self.potential(after) - self.potential(before) if self.config.shaping else 0.0

@@ -24,6 +24,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--checkpoint", help="checkpoint file (default: REPERTOIRE/.checkpoints/NAME.pt)"
     )
     parser.add_argument("--trials", type=int, default=100, help="evaluation attempts")
+    parser.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=DQNConfig().checkpoint_every,
+        help="frames between checkpoints",
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -35,7 +41,9 @@ def main(args: argparse.Namespace) -> int:
         else Path(args.repertoire) / ".checkpoints" / f"{spec.name}.pt"
     )
     checkpoint.parent.mkdir(parents=True, exist_ok=True)
-    config = dataclasses.replace(DQNConfig(), frames=args.frames)
+    config = dataclasses.replace(
+        DQNConfig(), frames=args.frames, checkpoint_every=args.checkpoint_every
+    )
     with tqdm(total=config.frames, desc=f"train {spec.name}") as bar:
         module = train_module(
             spec, config, seed=args.seed, checkpoint=checkpoint, on_progress=bar.update

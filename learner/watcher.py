@@ -12,6 +12,9 @@ median ratio of actual to predicted second differences) learned from the episode
 *before* the current one (1 for the first); ``"empirical"`` uses one global robust noise level
 per variable from second differences, as in the DESIGN notes' kinematic probe (an ablation).
 
+**Hindsight** (``hindsight``): a learned module's evidence only counts on the way to its own
+goal, which the observer knows once the episode ends.
+
 **The innate kick** explains the break its impulse makes in the ball's trajectory: the
 variables that involve the ball restart their local linear models at a recognised kick, exactly
 as after an occlusion gap, so the launch itself raises no attention, while the variables that do
@@ -67,6 +70,12 @@ class WatchConfig:
     """Module reliability (eqs. 6-8) and its bound/termination choices."""
     motion: MotionConfig = field(default_factory=MotionConfig)
     """Acting and kick cues."""
+    hindsight: bool = True
+    """Recognition in hindsight: a module explains attention (suppresses it) only at samples
+    after which the demonstrator reaches that module's goal later in the episode. A rising value
+    alone is weak evidence: the learned turn module's value also rose, by chance, while a shooter
+    orbited the ball towards the goal, and hid the shot's own turn (no LM3). The episode's
+    suppressed attention is final when the episode ends (as for kicks)."""
     kick_gap: int = 4
     """Samples before a recognised kick over which the ball's variables restart their models
     (the impulse happened within them; the tracked speed needs them to rise)."""
@@ -103,11 +112,19 @@ class EpisodeTrace:
         return len(self.A)
 
     def suppressed(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """A_hat: attention suppressed by `modules` (eqs. 6-9)."""
+        """A_hat: attention suppressed by `modules` (eqs. 6-9), each module's evidence kept only
+        where the demonstrator went on to reach that module's goal (`WatchConfig.hindsight`)."""
         if not modules:
             return self.A.copy()
         values, in_goal = value_traces(modules, self.features)
-        return suppress(self.A, values, in_goal, config.suppression).A_hat
+        if not config.hindsight:
+            return suppress(self.A, values, in_goal, config.suppression).A_hat
+        factor = np.ones(len(self))
+        for v, g in zip(values, in_goal, strict=True):
+            own = suppress(self.A, v[None], g[None], config.suppression).factor
+            reached_later = np.flip(np.logical_or.accumulate(np.flip(g)))
+            factor = np.minimum(factor, np.where(reached_later, own, 1.0))
+        return factor * self.A
 
     def acting(self, config: WatchConfig) -> np.ndarray:
         """(T,) the demonstrator moves or turns within one motion window of the sample."""
@@ -121,11 +138,31 @@ class EpisodeTrace:
             out[t : t + config.attention.window + 1] = True
         return out
 
+    def arrivals(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
+        """(T,) samples within one termination hold after the demonstrator entered the goal of
+        one of `modules` from outside (outside for a whole hold before: observation noise makes
+        the goal test flicker at its edge): the end of a recognised behaviour, explained by that
+        module."""
+        out = np.zeros(len(self), dtype=bool)
+        if not modules:
+            return out
+        hold = config.suppression.hold
+        _, in_goal = value_traces(modules, self.features)
+        for g in in_goal:
+            recently_in = np.zeros(len(g), dtype=bool)
+            for d in range(1, hold + 1):
+                recently_in[d:] |= g[:-d]
+            for t in np.flatnonzero(g & ~recently_in):
+                out[t : t + hold + 1] = True
+        return out
+
     def remarkable(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """(T,) bool: A_hat above the threshold while the demonstrator acts, outside the
-        window that follows a kick."""
+        """(T,) bool: A_hat above the threshold while the demonstrator acts, outside the window
+        that follows a kick and outside the arrivals at existing modules' goals."""
         above = self.suppressed(modules, config) > config.threshold
-        return above & self.acting(config) & ~self.after_kick(config)
+        return (
+            above & self.acting(config) & ~self.after_kick(config) & ~self.arrivals(modules, config)
+        )
 
 
 def _gamma(calibration: RunningNoiseScale) -> np.ndarray:

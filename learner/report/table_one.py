@@ -44,7 +44,11 @@ def _close(name: str, ours: float, paper: float) -> bool:
 def matches(spec: ModuleSpec, paper_module: str) -> bool:
     """Whether `spec` is the paper's `paper_module` (see the module docstring)."""
     paper = PAPER_TABLE_I[paper_module]
-    ours = {_paper_name(v.name): v for v in spec.variables}
+    ours: dict = {}
+    for v in spec.variables:  # a reached variable stands for its equivalent over a kept one
+        name = _paper_name(v.name)
+        if name not in ours or (v.role == "reach" and ours[name].role != "reach"):
+            ours[name] = v
     defining = ours.get(DEFINING[paper_module])
     if (
         defining is None
