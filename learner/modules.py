@@ -7,12 +7,14 @@ a `SoftUpdate` target network. The same code trains every module a demonstration
 the spec differs.
 
 The weights kept are those of the best learning-curve evaluation (`eval_episodes` greedy
-attempts every `eval_every` frames, on seeds of their own): DQN's greedy policy fluctuates from
-one evaluation to the next (85-100 % for the turn between 12,000 and 20,000 decisions).
+attempts every `eval_every` frames and at the end, on seeds of their own, ties to the later):
+DQN's greedy policy swings from one evaluation to the next (the turn to the receiver went
+100 %, 70 %, 23 %, 80 % over its last 8,000 decisions in one measured run).
 
 Training checkpoints every `DQNConfig.checkpoint_every` frames (weights, target, optimiser,
-exploration state, learning curve, RNG states; written atomically). A run killed at any moment
-resumes from its last checkpoint with a fresh replay buffer, which the next batches refill.
+exploration state, learning curve, best weights so far, RNG states; written atomically). A run
+killed at any moment resumes from its last checkpoint with a fresh replay buffer, which the
+next batches refill.
 
 `BehaviorModule.value(features)` (max over actions of Q) evaluated on the *demonstrator's*
 variables is what the suppression of attention (eqs. 6-9) uses once the module is learned.
@@ -20,6 +22,7 @@ variables is what the suppression of attention (eqs. 6-9) uses once the module i
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 from collections.abc import Callable
@@ -41,11 +44,11 @@ from msl_env import RobotConfig, SoccerConfig
 class DQNConfig:
     """Hyperparameters of a module's value learner."""
 
-    frames: int = 20_000
+    frames: int = 40_000
     """Decisions of practice (each two control steps) in the training budget."""
     hidden: tuple[int, ...] = (64, 64)
     """Hidden layer widths of the Q-network."""
-    lr: float = 1e-3
+    lr: float = 3e-4
     """Adam learning rate."""
     batch_size: int = 128
     """Transitions per gradient update."""
@@ -65,12 +68,17 @@ class DQNConfig:
     """Share of the budget over which exploration anneals linearly."""
     tau: float = 0.01
     """Soft target-network update rate per gradient step."""
+    loss_function: str = "smooth_l1"
+    """TD-error loss of `DQNLoss` ("l2", "l1" or "smooth_l1": Huber, bounded gradients for the
+    +-1 ends of an attempt)."""
+    grad_clip: float = 10.0
+    """Maximum gradient norm per update."""
     checkpoint_every: int = 4_096
     """Frames between checkpoints (when a checkpoint path is given)."""
     eval_every: int = 2_048
     """Frames between learning-curve evaluations."""
-    eval_episodes: int = 20
-    """Greedy episodes per learning-curve point."""
+    eval_episodes: int = 30
+    """Greedy episodes per learning-curve point (the same seeded starts at every point)."""
 
     def __post_init__(self) -> None:
         if self.frames < self.frames_per_batch or self.frames_per_batch < 1:
@@ -218,14 +226,20 @@ def train_module(
             annealing_num_steps=anneal,
         )
         policy = TensorDictSequential(actor, greedy)
-        loss = DQNLoss(actor, action_space=env.action_spec, delay_value=True, double_dqn=True)
+        loss = DQNLoss(
+            actor,
+            action_space=env.action_spec,
+            loss_function=config.loss_function,
+            delay_value=True,
+            double_dqn=True,
+        )
         loss.make_value_estimator(ValueEstimators.TD0, gamma=practice.gamma)
         updater = SoftUpdate(loss, tau=config.tau)
         optimiser = torch.optim.Adam(loss.parameters(), lr=config.lr)
-        stats = TrainingStats()
+        stats, best = TrainingStats(), None  # best: (success rate, weights) of the curve
         path = Path(checkpoint) if checkpoint is not None else None
         if path is not None and path.exists():
-            stats = _restore(path, loss, optimiser, greedy)
+            stats, best = _restore(path, loss, optimiser, greedy)
         buffer = ReplayBuffer(
             storage=LazyTensorStorage(config.buffer_size), batch_size=config.batch_size
         )
@@ -241,7 +255,6 @@ def train_module(
                 init_random_frames=random_frames or None,
             )
             module = BehaviorModule(spec, network, stats)
-            best = None  # (success rate, weights) of the best learning-curve point
             next_checkpoint = (
                 stats.frames // config.checkpoint_every + 1
             ) * config.checkpoint_every
@@ -257,28 +270,31 @@ def train_module(
                         losses = loss(sample)
                         optimiser.zero_grad()
                         losses["loss"].backward()
+                        torch.nn.utils.clip_grad_norm_(loss.parameters(), config.grad_clip)
                         optimiser.step()
                         updater.step()
                         stats.updates += 1
-                if stats.frames >= next_eval:
+                if stats.frames >= next_eval or stats.frames >= config.frames:
                     point = evaluate(
                         module,
                         config.eval_episodes,
-                        seed + 50_000 + stats.frames,
+                        seed + 50_000,  # the same starts at every point: fair comparisons
                         practice,
                         env_config,
                     )
                     stats.curve.append({"frames": stats.frames, **point})
+                    if best is None or point["success_rate"] >= best[0]:
+                        best = (point["success_rate"], copy.deepcopy(network.state_dict()))
                     next_eval += config.eval_every
                 stats.seconds = time.perf_counter() - started
                 if path is not None and stats.frames >= next_checkpoint:
-                    _save_checkpoint(path, loss, optimiser, greedy, stats)
+                    _save_checkpoint(path, loss, optimiser, greedy, stats, best)
                     next_checkpoint += config.checkpoint_every
                 if on_progress is not None:
                     on_progress(frames)
             collector.shutdown()
-            if best is not None and best[0] > stats.curve[-1]["success_rate"]:
-                network.load_state_dict(best[1])  # keep the best evaluated weights
+        if best is not None:
+            network.load_state_dict(best[1])  # keep the best evaluated weights
         env.close()
         stats.seconds = time.perf_counter() - started
         stats.shaping = practice.shaping
@@ -311,9 +327,12 @@ def _value_range(
     return float(lo), float(hi)
 
 
-def _save_checkpoint(path: Path, loss, optimiser, greedy, stats: TrainingStats) -> None:
+def _save_checkpoint(
+    path: Path, loss, optimiser, greedy, stats: TrainingStats, best: tuple | None
+) -> None:
     atomic_torch_save(
         {
+            "best": {} if best is None else {"rate": best[0], "weights": best[1]},
             "loss": loss.state_dict(),
             "optimiser": optimiser.state_dict(),
             "greedy": greedy.state_dict(),
@@ -324,14 +343,15 @@ def _save_checkpoint(path: Path, loss, optimiser, greedy, stats: TrainingStats) 
     )
 
 
-def _restore(path: Path, loss, optimiser, greedy) -> TrainingStats:
+def _restore(path: Path, loss, optimiser, greedy) -> tuple[TrainingStats, tuple | None]:
     try:
         state = torch.load(path, weights_only=True)
         loss.load_state_dict(state["loss"])
         optimiser.load_state_dict(state["optimiser"])
         greedy.load_state_dict(state["greedy"])
         torch.set_rng_state(state["torch_rng"])
-        return TrainingStats(**json.loads(state["stats"]))
+        best = (state["best"]["rate"], state["best"]["weights"]) if state["best"] else None
+        return TrainingStats(**json.loads(state["stats"])), best
     except (KeyError, RuntimeError, ValueError, TypeError, EOFError) as err:
         raise ValueError(f"checkpoint {path} is corrupt or from another module: {err}") from err
 

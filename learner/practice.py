@@ -96,22 +96,27 @@ def needs_receiver(spec: ModuleSpec) -> bool:
 
 
 def encode(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
-    """(T, n_inputs) network inputs of the spec's variables from (T, F) features (NaN -> 0)."""
+    """(T, n_inputs) network inputs of the spec's variables from (T, F) features (NaN -> 0):
+    first the coarse part, per variable (sin, cos) of an angle's error or a distance's error
+    over its scale clipped to +-5; then a fine part, ``tanh(error / (2 * tolerance))`` of each
+    variable with a goal, which resolves the goal's edge (a held ball 0.05 m off is 0.02 of a
+    2.4 m scale, 0.43 of a 0.06 m tolerance)."""
     f = np.atleast_2d(np.asarray(features, dtype=float))
-    columns = []
+    coarse, fine = [], []
     for v, col in zip(spec.variables, spec.columns, strict=True):
         x = f[:, col]
+        e = x if v.arbitrary else v.error(x)
         if v.name in ANGULAR:
-            e = x if v.arbitrary else v.error(x)
-            columns += [np.sin(e), np.cos(e)]
+            coarse += [np.sin(e), np.cos(e)]
         else:
-            e = x if v.arbitrary else v.error(x)
-            columns.append(np.clip(e / v.scale, -5.0, 5.0))
-    return np.nan_to_num(np.stack(columns, axis=1), nan=0.0).astype(np.float32)
+            coarse.append(np.clip(e / v.scale, -5.0, 5.0))
+        if not v.arbitrary:
+            fine.append(np.tanh(e / (2.0 * v.tolerance)))
+    return np.nan_to_num(np.stack(coarse + fine, axis=1), nan=0.0).astype(np.float32)
 
 
 def input_size(spec: ModuleSpec) -> int:
-    return sum(2 if v.name in ANGULAR else 1 for v in spec.variables)
+    return sum((2 if v.name in ANGULAR else 1) + (not v.arbitrary) for v in spec.variables)
 
 
 class PracticeEnv(gymnasium.Env):

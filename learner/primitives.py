@@ -5,8 +5,10 @@ A learned module chooses one primitive per decision (held for `DECISION_REPEAT` 
 path, circle it while keeping it at the kicker, and line up with anything: translations in the
 four body directions at two speeds forward, turns in place, orbits (sideways motion with the
 counter-rotation that keeps a point 0.41 m ahead, the ball at the kicker, in front), and
-forward arcs. Values are normalised commands (x forward, y left, turn counter-clockwise) of
-`soccer_v0`'s action space.
+forward arcs. Orbits also come slow (0.03 rad per decision): the fast ones move 0.15 rad
+per decision, more than a 0.07 rad alignment goal is wide. (Slow turns in place were tried
+and dropped: they lose a kept ball within a second and trapped the learners.) Values are
+normalised commands (x forward, y left, turn counter-clockwise) of `soccer_v0`'s action space.
 
 The kick is a primitive too (it is never discovered, see `learner.motion`): `kick_action`
 fires the kicker at a given fraction of its full power while standing still.
@@ -24,8 +26,9 @@ ORBIT_RADIUS = 0.41
 """Centre distance of the point an orbit keeps ahead: robot radius + 5 cm + ball radius."""
 
 
-def _orbit(side: float, robot: RobotConfig) -> tuple[float, float, float]:
-    lateral = 0.25  # of the top speed: 0.625 m/s sideways
+def _orbit(side: float, robot: RobotConfig, lateral: float = 0.25) -> tuple[float, float, float]:
+    """Sideways at `lateral` of the top speed (0.25: 0.625 m/s) with the counter-rotation that
+    keeps a point `ORBIT_RADIUS` ahead in front."""
     turn = lateral * robot.max_speed / ORBIT_RADIUS / robot.max_turn_rate
     return (0.0, side * lateral, -side * turn)
 
@@ -44,6 +47,8 @@ def motion_primitives(robot: RobotConfig | None = None) -> dict[str, tuple[float
         "turn_right": (0.0, 0.0, -0.3),
         "orbit_left": _orbit(1.0, robot),
         "orbit_right": _orbit(-1.0, robot),
+        "orbit_left_slow": _orbit(1.0, robot, 0.05),
+        "orbit_right_slow": _orbit(-1.0, robot, 0.05),
         "arc_left": (0.4, 0.0, 0.25),
         "arc_right": (0.4, 0.0, -0.25),
     }

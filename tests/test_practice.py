@@ -99,20 +99,24 @@ def test_practice_env_passes_the_gymnasium_checker(with_receiver: bool) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)
-    assert env.observation_space.shape == (input_size(env.module_spec),) == (1 + 2 * with_receiver,)
-    assert env.action_space.n == len(PRIMITIVE_NAMES) == 12
+    assert env.observation_space.shape == (input_size(env.module_spec),) == (2 + 3 * with_receiver,)
+    assert env.action_space.n == len(PRIMITIVE_NAMES) == 14
     env.close()
 
 
 def test_encoding_of_angles_and_distances() -> None:
-    """An angle is (sin, cos) of its error, a distance its error over the scale clipped to
-    +-5, NaN encodes as 0."""
+    """Coarse part: an angle is (sin, cos) of its error, a distance its error over the scale
+    clipped to +-5; fine part: tanh(error / (2 tolerance)) per goal variable; NaN encodes as 0."""
     spec = approach()
     row = np.array([start_row(ball_distance=1.05, ball_angle=-0.4), start_row(ball_distance=50.0)])
     x = encode(spec, row)
-    assert x.dtype == np.float32 and x.shape == (2, 3)
-    np.testing.assert_allclose(x[0], [0.5, math.sin(-0.4), math.cos(-0.4)], rtol=1e-6)
-    np.testing.assert_allclose(x[1], [5.0, 0.0, 0.0])
+    assert x.dtype == np.float32 and x.shape == (2, 5)
+    np.testing.assert_allclose(
+        x[0],
+        [0.5, math.sin(-0.4), math.cos(-0.4), math.tanh(1.0 / 0.2), math.tanh(-0.4 / 0.6)],
+        rtol=1e-6,
+    )
+    np.testing.assert_allclose(x[1], [5.0, 0.0, 0.0, 1.0, 0.0])
 
 
 # --- rewards ----------------------------------------------------------------------------------

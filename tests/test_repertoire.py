@@ -83,7 +83,7 @@ def test_save_load_round_trip_is_exact(saved) -> None:
     assert loaded.stats.frames == 256 and loaded.stats.updates == 12
     assert loaded.stats.value_range == (-0.25, 0.75)
     assert repertoire.stats("LM1")["evaluation"] == {"successes": 7, "episodes": 10}
-    assert repertoire.network_info("LM1") == {"kind": "mlp", "hidden": [8], "inputs": 3}
+    assert repertoire.network_info("LM1") == {"kind": "mlp", "hidden": [8], "inputs": 5}
 
 
 def test_saving_a_second_module_lists_both_and_replacing_keeps_one_entry(saved) -> None:
