@@ -21,12 +21,14 @@ Its state is what the observer knows of its own situation: every module's value 
 tanh) and goal flag, and the encoded variables of every module and of the result. Its reward is
 the *observed result reproduced* (`learner.outcome`): +1 when the attempt's final state is in
 the result region in the observer's own view (the result was inferred from the demonstrations'
-final states), -0.01 per decision. The true scenario success of the environment is
+final states), -0.01 per decision. As for modules, the weights kept are those of the best
+learning-curve evaluation (on seeds of their own). The true scenario success of the environment is
 recorded for evaluation only.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -59,7 +61,7 @@ class HierarchyConfig:
     """Reward per decision (negative)."""
     gamma: float = 0.97
     """Discount per decision (0.1 s)."""
-    episodes: int = 400
+    episodes: int = 600
     """Training attempts."""
     hidden: tuple[int, ...] = (64, 64)
     lr: float = 1e-3
@@ -360,6 +362,7 @@ class Hierarchy:
         optimiser = torch.optim.Adam(loss.parameters(), lr=c.lr)
         buffer = ReplayBuffer(storage=LazyTensorStorage(20_000), batch_size=c.batch_size)
         anneal = max(1, int(c.eps_fraction * c.episodes))
+        best = None  # (success rate, weights) of the best learning-curve point
         for episode in range(c.episodes):
             eps = c.eps_start + (c.eps_end - c.eps_start) * min(1.0, episode / anneal)
             state, done, rows = self.task.reset(int(rng.integers(2**31))), False, []
@@ -389,8 +392,12 @@ class Hierarchy:
                 self.stats.curve.append(
                     {"episodes": episode + 1, "env_steps": self.stats.env_steps, **point}
                 )
+                if best is None or point["success_rate"] >= best[0]:
+                    best = (point["success_rate"], copy.deepcopy(self.network.state_dict()))
             if on_episode is not None:
                 on_episode(episode)
+        if best is not None and best[0] > self.stats.curve[-1]["success_rate"]:
+            self.network.load_state_dict(best[1])  # keep the best evaluated weights
         return self.stats
 
 

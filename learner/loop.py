@@ -451,7 +451,7 @@ class _Stages:
             hierarchy.train(
                 seed=self.seed,
                 on_episode=lambda _: bar.update(),
-                eval_every=max(config.hierarchy.episodes // 4, 1),
+                eval_every=max(config.hierarchy.episodes // 6, 1),
             )
         evaluation = hierarchy.evaluate(config.eval_trials, seed=40_000 + self.seed)
         _save_hierarchy(folder, self.behavior, hierarchy, result, evaluation, partners)

@@ -17,8 +17,9 @@ import dataclasses
 
 import numpy as np
 
-from learner.discovery import DiscoveryConfig, choose, make_spec, score_spaces
-from learner.spec import ModuleSpec
+from learner.discovery import DiscoveryConfig, choose, score_spaces
+from learner.features import ANGULAR, feature_index
+from learner.spec import ModuleSpec, VariableGoal
 from learner.watcher import EpisodeTrace, WatchConfig
 
 RESULT_NAME = "result"
@@ -40,13 +41,51 @@ def infer_result(
     behavior: str = "",
     final_samples: int = 5,
 ) -> ModuleSpec | None:
-    """The result region of `behavior` as a spec (all variables ``reach``), or None."""
+    """The result region of `behavior` as a spec (all variables ``reach``), or None.
+
+    The space is chosen with the last `final_samples` samples as labels; the region of each
+    chosen variable is then centred on the median of the *last* samples' values and wide enough
+    for `config.tolerance_quantile` of them: a result is where the demonstrations end, all of
+    it, not only its most common bin (a shot ends anywhere across a 2 m goal mouth)."""
     config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
     labels = final_labels(traces, final_samples)
-    scores = score_spaces(traces, labels, watch, config, achievement=False)
-    chosen = choose(scores, config)
+    chosen = choose(score_spaces(traces, labels, watch, config, achievement=False), config)
     if chosen is None:
         return None
-    return make_spec(
-        chosen, traces, labels, watch, config, RESULT_NAME, behavior, achievement=False
+    final = np.stack([t.features[-1] for t in traces])
+    everywhere = np.concatenate([t.features for t in traces])
+    variables = []
+    for name in chosen.space:
+        col = feature_index(name)
+        values = final[:, col][np.isfinite(final[:, col])]
+        spread = np.nanpercentile(everywhere[:, col], 75) - np.nanpercentile(everywhere[:, col], 25)
+        centre = (
+            float(np.angle(np.mean(np.exp(1j * values))))
+            if name in ANGULAR
+            else float(np.median(values))
+        )
+        probe = VariableGoal(name, "reach", centre, 1.0, 1.0)
+        tolerance = float(
+            max(np.quantile(np.abs(probe.error(values)), config.tolerance_quantile), 1e-3)
+        )
+        variables.append(
+            VariableGoal(
+                name,
+                "reach",
+                round(centre, 4),
+                round(tolerance, 4),
+                round(float(max(spread, 0.05)), 4),
+            )
+        )
+    return ModuleSpec(
+        name=RESULT_NAME,
+        variables=tuple(variables),
+        behavior=behavior,
+        information=round(chosen.corrected, 6),
+        recurrence=round(chosen.recurrence, 4),
+        thresholds={
+            "final_samples": final_samples,
+            "tolerance_quantile": config.tolerance_quantile,
+        },
+        episodes=len(traces),
     )

@@ -36,15 +36,17 @@ def attention_peaks(a_hat: np.ndarray, remarkable: np.ndarray, window: int) -> l
 
 
 def remarkable_points(trace: EpisodeTrace, modules: list, config: WatchConfig) -> list[int]:
-    """The episode's remarkable points: attention peaks, plus the two events the observer
-    recognises without attention: the demonstrator starting to move (`learner.motion.onsets`;
-    attention needs a full window of motion) and a kick (the innate primitive, whose own
-    attention the watcher removes). Points within one window of each other are one point."""
+    """The episode's remarkable points: attention peaks, plus the events the observer recognises
+    without attention: the demonstrator starting to move (`learner.motion.onsets`; attention
+    needs a full window of motion), a kick (the innate primitive, whose own attention the
+    watcher removes) and the end of a behaviour of `modules` (its goal entered, where the
+    module's suppression hides the attention). Points within one window are one point."""
     window = config.attention.window
     peaks = attention_peaks(
         trace.suppressed(modules, config), trace.remarkable(modules, config), window
     )
-    events = np.flatnonzero(onsets(trace.moving) | trace.kicks).tolist()
+    recognised = onsets(trace.moving) | trace.kicks | trace.goal_entries(modules, config)
+    events = np.flatnonzero(recognised).tolist()
     merged: list[int] = []
     for p in sorted(peaks + events):
         if not merged or p - merged[-1] > window:

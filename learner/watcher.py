@@ -138,11 +138,10 @@ class EpisodeTrace:
             out[t : t + config.attention.window + 1] = True
         return out
 
-    def arrivals(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """(T,) samples within one termination hold after the demonstrator entered the goal of
-        one of `modules` from outside (outside for a whole hold before: observation noise makes
-        the goal test flicker at its edge): the end of a recognised behaviour, explained by that
-        module."""
+    def goal_entries(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
+        """(T,) samples at which the demonstrator entered the goal of one of `modules` from
+        outside (outside for a whole termination hold before: observation noise makes the goal
+        test flicker at its edge): the end of a recognised behaviour."""
         out = np.zeros(len(self), dtype=bool)
         if not modules:
             return out
@@ -152,8 +151,15 @@ class EpisodeTrace:
             recently_in = np.zeros(len(g), dtype=bool)
             for d in range(1, hold + 1):
                 recently_in[d:] |= g[:-d]
-            for t in np.flatnonzero(g & ~recently_in):
-                out[t : t + hold + 1] = True
+            out |= g & ~recently_in
+        return out
+
+    def arrivals(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
+        """(T,) samples within one termination hold after a `goal_entries` sample: attention
+        there is explained by the module whose behaviour just ended."""
+        out = np.zeros(len(self), dtype=bool)
+        for t in np.flatnonzero(self.goal_entries(modules, config)):
+            out[t : t + config.suppression.hold + 1] = True
         return out
 
     def remarkable(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
