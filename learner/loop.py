@@ -36,7 +36,7 @@ from tqdm import tqdm
 from demonstrators import DemonstrationSet, record
 from learner.discovery import DiscoveryConfig, DiscoveryResult, discover
 from learner.feature_noise import CameraNoise
-from learner.features import FEATURES, KIND
+from learner.features import FEATURES, KIND, feature_index
 from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask
 from learner.modules import (
     BehaviorModule,
@@ -251,28 +251,35 @@ def discovery_summary(result: DiscoveryResult, top: int = 12) -> list[dict]:
     ]
 
 
-def _segment_starts(
-    traces: list[EpisodeTrace], specs: list[ModuleSpec], config: RunConfig
-) -> dict[str, list[list[float]]]:
-    """For every new module, the demonstrator's variables at the start of each observed segment
-    that reached its goal: the last remarkable sample at least one window before the arrival (or
-    the episode's first acting sample)."""
-    window = config.watch.attention.window
-    out = {}
+def with_observed_starts(
+    traces: list[EpisodeTrace], specs: list[ModuleSpec], watch: WatchConfig
+) -> list[ModuleSpec]:
+    """`specs` carrying, as ``provenance["starts"]``, the demonstrator's variables at the start
+    of each observed segment that reached the spec's goal: the last remarkable sample at least
+    one window before the arrival (or the episode's first acting sample), or the first sample
+    after it with the ball seen and the goal not yet held (a start is placed relative to the
+    ball); a segment without such a sample gives no start. Practice starts half its attempts
+    like these (`PracticeConfig.observed_share`)."""
+    window = watch.attention.window
+    ball = [feature_index("ball_distance"), feature_index("ball_angle")]
+    out = []
     for spec in specs:
         starts = []
         for trace in traces:
-            remarkable = trace.remarkable([], config.watch)
+            remarkable = trace.remarkable([], watch)
             goal = spec.in_goal(trace.features)
             arrivals = np.flatnonzero(goal & remarkable)
             if arrivals.size == 0:
                 continue
             t = int(arrivals[0])
             before = np.flatnonzero(remarkable[: max(t - 2 * window, 0)])
-            acting = np.flatnonzero(trace.acting(config.watch))
+            acting = np.flatnonzero(trace.acting(watch))
             s = int(before[-1]) if before.size else int(acting[0]) if acting.size else 0
-            starts.append(trace.features[s].tolist())
-        out[spec.name] = starts
+            seen = np.isfinite(trace.features[s : t + 1, ball]).all(axis=1)
+            seen = np.flatnonzero(seen & ~goal[s : t + 1])
+            if seen.size:
+                starts.append(trace.features[s + int(seen[0])].tolist())
+        out.append(dataclasses.replace(spec, provenance={**spec.provenance, "starts": starts}))
     return out
 
 
@@ -373,11 +380,7 @@ class _Stages:
         result = infer_result(traces, config.watch, config.discovery, self.behavior)
         if result is None:
             raise ValueError(f"no common result found in the {self.behavior!r} demonstrations")
-        starts = _segment_starts(traces, found.specs, config)
-        specs = [
-            dataclasses.replace(s, provenance={**s.provenance, "starts": starts.get(s.name, [])})
-            for s in found.specs
-        ]
+        specs = with_observed_starts(traces, found.specs, config.watch)
         for spec in specs:
             atomic_write_text(folder.path("specs", f"{spec.name}.json"), spec.to_json())
         atomic_write_text(folder.path("specs", f"result_{self.behavior}.json"), result.to_json())

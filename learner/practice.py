@@ -149,6 +149,13 @@ class PracticeEnv(gymnasium.Env):
         self._starts = np.asarray(spec.provenance.get("starts", []), dtype=float).reshape(
             -1, len(FEATURES)
         )
+        placed_by = [FEATURES.index("ball_distance"), FEATURES.index("ball_angle")]
+        unplaceable = np.flatnonzero(~np.isfinite(self._starts[:, placed_by]).all(axis=1))
+        if unplaceable.size:
+            raise ValueError(
+                f"spec {spec.name!r}: observed start {int(unplaceable[0])} has no finite "
+                f"ball_distance/ball_angle ({self._starts[unplaceable[0], placed_by].tolist()})"
+            )
         self._absent = ["passer"] if needs_receiver(spec) else ["passer", "receiver"]
 
     # -------------------------------------------------------------------------------- starts

@@ -351,3 +351,9 @@ def test_the_same_seed_replays_the_same_attempt() -> None:
     assert all(np.array_equal(a, b) for a, b in zip(first[0], second[0], strict=True))
     assert first[1] == second[1]
     assert not np.array_equal(attempt(4)[0][0], first[0][0])
+
+
+def test_an_observed_start_without_the_ball_is_refused_by_name() -> None:
+    bad = start_row(ball_distance=1.0)  # ball_angle missing (NaN)
+    with pytest.raises(ValueError, match="observed start 0 has no finite ball_distance"):
+        PracticeEnv(approach(starts=[bad]))
