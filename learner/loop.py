@@ -257,8 +257,9 @@ def with_observed_starts(
     """`specs` carrying, as ``provenance["starts"]``, the demonstrator's variables at the start
     of each observed segment that reached the spec's goal: the last remarkable sample at least
     one window before the arrival (or the episode's first acting sample), or the first sample
-    after it with the ball seen and the goal not yet held (a start is placed relative to the
-    ball); a segment without such a sample gives no start. Practice starts half its attempts
+    after it in the module's initiation set: the ball seen (a start is placed relative to it),
+    every ``keep`` variable held, the goal not yet reached; a segment without such a sample
+    gives no start. Practice starts half its attempts
     like these (`PracticeConfig.observed_share`)."""
     window = watch.attention.window
     ball = [feature_index("ball_distance"), feature_index("ball_angle")]
@@ -275,10 +276,15 @@ def with_observed_starts(
             before = np.flatnonzero(remarkable[: max(t - 2 * window, 0)])
             acting = np.flatnonzero(trace.acting(watch))
             s = int(before[-1]) if before.size else int(acting[0]) if acting.size else 0
-            seen = np.isfinite(trace.features[s : t + 1, ball]).all(axis=1)
-            seen = np.flatnonzero(seen & ~goal[s : t + 1])
-            if seen.size:
-                starts.append(trace.features[s + int(seen[0])].tolist())
+            f = trace.features[s : t + 1]
+            ok = np.isfinite(f[:, ball]).all(axis=1) & ~goal[s : t + 1]
+            for v, col in zip(spec.variables, spec.columns, strict=True):
+                if v.role == "keep":
+                    with np.errstate(invalid="ignore"):
+                        ok &= np.abs(v.error(f[:, col])) <= v.tolerance
+            initiation = np.flatnonzero(ok)
+            if initiation.size:
+                starts.append(f[int(initiation[0])].tolist())
         out.append(dataclasses.replace(spec, provenance={**spec.provenance, "starts": starts}))
     return out
 
