@@ -11,7 +11,10 @@ Measured on the same data:
   unwrapped with ``np.unwrap`` per NaN-separated run, windows with a NaN skipped.
 
 Prints times, the ratios naive/batch and naive/online, and whether the naive sigma^2 and A equal
-ours to 1e-9. Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11]``.
+ours to 1e-9. Then, on 41 recorded passes (seed 0), the whole watching pass
+(`learner.watcher.watch_set`: features, per-sample noise, attention, suppression, remarkable
+samples) and the discovery over it (`learner.discovery.discover`, empty repertoire), timed.
+Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
 """
 
 from __future__ import annotations
@@ -74,8 +77,9 @@ def naive_sigma2(x: np.ndarray, config: AttentionConfig, angular: np.ndarray) ->
     return out
 
 
-def naive_attention(sigma2: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Eqs. 3 and 5 written out per sample and variable."""
+def naive_attention(sigma2: np.ndarray, scale: np.ndarray, change: str) -> np.ndarray:
+    """Eqs. 3 and 5 written out per sample and variable (``change="drop"``: only decreases of R
+    count, `AttentionConfig.change`)."""
     a = np.zeros(sigma2.shape[0])
     for t in range(1, sigma2.shape[0]):
         for m in range(sigma2.shape[1]):
@@ -84,7 +88,7 @@ def naive_attention(sigma2: np.ndarray, scale: np.ndarray) -> np.ndarray:
                 continue
             r_now = 1 - now / scale[m] ** 2 if now < scale[m] ** 2 else 0.0
             r_prev = 1 - prev / scale[m] ** 2 if prev < scale[m] ** 2 else 0.0
-            a[t] += abs(r_now - r_prev)
+            a[t] += max(r_prev - r_now, 0.0) if change == "drop" else abs(r_now - r_prev)
     return a
 
 
@@ -106,7 +110,38 @@ def main() -> None:
     parser.add_argument("--window", type=int, default=AttentionConfig.window)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeat", type=int, default=3, help="best of R runs (online, batch)")
+    parser.add_argument("--no-real", action="store_true", help="skip the recorded-passes part")
     args = parser.parse_args()
+    synthetic(args)
+    if not args.no_real:
+        recorded(args.episodes)
+
+
+def recorded(episodes: int) -> None:
+    """Watching and discovery over recorded passes, as the loop runs them."""
+    from demonstrators import record
+    from learner.discovery import DiscoveryConfig, discover
+    from learner.feature_noise import CameraNoise
+    from learner.loop import CANDIDATES
+    from learner.watcher import WatchConfig, watch_set
+
+    data = record("pass", episodes, seed=0)
+    observations = [ep.observations for ep in data.episodes()]
+    samples = sum(len(o) for o in observations)
+    start = time.perf_counter()
+    traces = watch_set(observations, WatchConfig(), CameraNoise())
+    t_watch = time.perf_counter() - start
+    start = time.perf_counter()
+    specs = discover(traces, WatchConfig(), DiscoveryConfig(variables=CANDIDATES), [], "pass").specs
+    t_discover = time.perf_counter() - start
+    print(
+        f"recorded passes: {episodes} episodes, {samples} samples; watch_set {t_watch:.2f} s "
+        f"({t_watch / samples * 1e6:.0f} us/sample), discover {t_discover:.2f} s "
+        f"({len(specs)} modules)"
+    )
+
+
+def synthetic(args: argparse.Namespace) -> None:
 
     config = AttentionConfig(window=args.window)
     rng = np.random.default_rng(args.seed)
@@ -140,7 +175,7 @@ def main() -> None:
     start = time.perf_counter()
     naive_s2 = [naive_sigma2(ep, config, angular) for ep in episodes]
     t_fit = time.perf_counter() - start
-    naive_a = [naive_attention(s2, scale) for s2 in naive_s2]
+    naive_a = [naive_attention(s2, scale, config.change) for s2 in naive_s2]
     t_naive = time.perf_counter() - start
 
     per_sample = t_online / n_samples * 1e6
