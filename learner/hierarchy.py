@@ -21,7 +21,7 @@ Its state is what the observer knows of its own situation: every module's value 
 tanh) and goal flag, and the encoded variables of every module and of the result. Its reward is
 the *observed result reproduced* (`learner.outcome`): +1 when the attempt's final state is in
 the result region in the observer's own view (the result was inferred from the demonstrations'
-final states), -0.01 per decision. As for modules, the weights kept are those of the best
+final states), -0.001 per decision. As for modules, the weights kept are those of the best
 learning-curve evaluation (on seeds of their own). The true scenario success of the environment is
 recorded for evaluation only.
 """
@@ -57,10 +57,12 @@ class HierarchyConfig:
     """Seconds after which an attempt is truncated."""
     kick_wait: float = 5.0
     """Seconds to watch the ball after a kick before the attempt ends."""
-    step_cost: float = 0.01
-    """Reward per decision (negative)."""
-    gamma: float = 0.97
-    """Discount per decision (0.1 s)."""
+    step_cost: float = 0.001
+    """Reward per decision (negative): 0.1 over a 10 s attempt, so it only breaks ties."""
+    gamma: float = 0.99
+    """Discount per decision (0.1 s; a 10 s horizon, the length of a demonstration). At 0.97
+    and 0.01 per decision a 4 s turn to the goal was worth no more than kicking at once, and
+    the learned shot skipped it (10 % success against 67 %)."""
     episodes: int = 600
     """Training attempts."""
     hidden: tuple[int, ...] = (64, 64)
@@ -432,6 +434,33 @@ def _transitions(rows, tensordict_cls):
         },
         batch_size=[n],
     )
+
+
+def save_hierarchy(
+    repertoire,
+    name: str,
+    hierarchy: Hierarchy,
+    result: ModuleSpec,
+    evaluation: dict,
+    partners: dict[str, str],
+) -> dict:
+    """Store `hierarchy` in `repertoire` as module `name` (its spec is the result it reproduces,
+    `partners` the policy names the other robots played); returns the stored network info."""
+    spec = dataclasses.replace(
+        result, name=name, provenance={**result.provenance, "kind": "hierarchy"}
+    )
+    info = {
+        "kind": "hierarchy",
+        "options": hierarchy.task.option_names,
+        "kick_powers": list(hierarchy.task.config.kick_powers),
+        "state_size": hierarchy.task.state_size(),
+        "hidden": list(hierarchy.task.config.hidden),
+        "scenario": hierarchy.task.scenario,
+        "partners": partners,
+    }
+    stats = {**dataclasses.asdict(hierarchy.stats), "evaluation": evaluation}
+    repertoire.save(spec, hierarchy.network, info, stats)
+    return info
 
 
 def load_hierarchy(

@@ -37,7 +37,7 @@ from demonstrators import DemonstrationSet, record
 from learner.discovery import DiscoveryConfig, DiscoveryResult, discover
 from learner.feature_noise import CameraNoise
 from learner.features import FEATURES, KIND, feature_index
-from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask
+from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask, save_hierarchy
 from learner.modules import (
     BehaviorModule,
     DQNConfig,
@@ -498,21 +498,8 @@ def _save_hierarchy(
     evaluation: dict,
     partners: dict[str, str],
 ) -> None:
-    name = behavior.upper()
-    spec = dataclasses.replace(
-        result, name=name, provenance={**result.provenance, "kind": "hierarchy"}
-    )
-    info = {
-        "kind": "hierarchy",
-        "options": hierarchy.task.option_names,
-        "kick_powers": list(hierarchy.task.config.kick_powers),
-        "state_size": hierarchy.task.state_size(),
-        "hidden": list(hierarchy.task.config.hidden),
-        "scenario": hierarchy.task.scenario,
-        "partners": partners,
-    }
-    folder.repertoire.save(
-        spec, hierarchy.network, info, {**asdict(hierarchy.stats), "evaluation": evaluation}
+    info = save_hierarchy(
+        folder.repertoire, behavior.upper(), hierarchy, result, evaluation, partners
     )
     folder.write_json(
         {"stats": asdict(hierarchy.stats), "evaluation": evaluation, "options": info["options"]},
