@@ -23,8 +23,10 @@ $(STAMP): pyproject.toml
 run: $(STAMP)
 	$(VENV)/bin/msl-learn run --out $(RUN_DIR) $(ARGS)
 
+# Two workers, whole files each, in file order: the two slow acceptance files start first, one per
+# core, and the rest of the suite fills in behind them.
 test: $(STAMP)
-	$(PY) -m pytest -q $(ARGS)
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder $(ARGS)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

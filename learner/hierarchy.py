@@ -59,10 +59,11 @@ class HierarchyConfig:
     """Seconds to watch the ball after a kick before the attempt ends."""
     step_cost: float = 0.001
     """Reward per decision (negative): 0.1 over a 10 s attempt, so it only breaks ties."""
-    gamma: float = 0.99
-    """Discount per decision (0.1 s; a 10 s horizon, the length of a demonstration). At 0.97
-    and 0.01 per decision a 4 s turn to the goal was worth no more than kicking at once, and
-    the learned shot skipped it (10 % success against 67 %)."""
+    gamma: float = 0.995
+    """Discount per decision (0.1 s; a 20 s horizon, the attempt's time limit). At 0.97 and
+    0.01 per decision a 4 s turn to the goal was worth no more than kicking at once, and the
+    learned shot skipped it: shot 10 %, pass 63 %; at 0.99 and 0.001, 67 % and 83 %; at 0.995,
+    72 % and 89 % (100 trials each, the same modules)."""
     episodes: int = 600
     """Training attempts."""
     hidden: tuple[int, ...] = (64, 64)

@@ -1,4 +1,4 @@
-"""Shared fixtures of the environment tests (and headless settings for every test).
+"""Shared fixtures of the tests (and headless settings for every test).
 
 pygame and matplotlib read their backend from the environment when first imported, so the two
 variables are set before anything else is imported.
@@ -43,3 +43,22 @@ def still():
         return step
 
     return actions
+
+
+@pytest.fixture(scope="session")
+def watched():
+    """`watched(behavior, seed)`: 41 recorded demonstrations and their watched traces (default
+    watch configuration and camera noise), each computed once per test session."""
+    from functools import cache
+
+    from demonstrators import record
+    from learner.feature_noise import CameraNoise
+    from learner.watcher import WatchConfig, watch_set
+
+    @cache
+    def watch(behavior: str, seed: int):
+        data = record(behavior, 41, seed=seed)
+        episodes = [ep.observations for ep in data.episodes()]
+        return data, watch_set(episodes, WatchConfig(), CameraNoise())
+
+    return watch
