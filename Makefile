@@ -41,8 +41,15 @@ $(BENCH_VENV)/.installed: pyproject.toml
 	$(BENCH_VENV)/bin/pip install -q --force-reinstall --no-deps pygame-ce
 	touch $(BENCH_VENV)/.installed
 
+# Every benchmark in turn (about 45 minutes on 2 cores; each prints its own command and ratios).
 bench: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python bench/env_throughput.py
+	$(BENCH_VENV)/bin/python bench/record_demos.py
+	$(BENCH_VENV)/bin/python bench/attention_cost.py
+	$(BENCH_VENV)/bin/python bench/segmentation.py
+	$(BENCH_VENV)/bin/python bench/module_training.py
+	$(BENCH_VENV)/bin/python bench/flat_baseline.py
+	$(BENCH_VENV)/bin/python bench/reuse.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -162,3 +162,28 @@ def test_observed_starts_of_a_module_that_keeps_the_ball_hold_it(six_passes) -> 
     assert len(starts) >= 4
     assert (np.abs(starts[:, feature_index("ball_distance")] - 0.03) <= 0.06).all()
     assert not spec.in_goal(starts).any()
+
+
+def test_stable_since_is_the_first_episode_after_which_the_choice_never_changed() -> None:
+    from learner.loop import stable_since
+
+    spaces = [[], [["ball_distance"]], [["ball_angle"]], [["ball_angle"]], [["ball_angle"]]]
+    decisions = [{"episode": i + 1, "spaces": s} for i, s in enumerate(spaces)]
+    assert stable_since(decisions) == 3
+    assert stable_since(decisions[:2]) == 2
+    assert stable_since([]) is None
+
+
+def test_watching_online_decides_after_every_episode_whether_a_module_is_warranted() -> None:
+    """12 passes (seed 0, the loop's first 12) watched one sample at a time: one decision per
+    episode; by the end the approach is warranted (measured: 2 modules from the 9th pass on;
+    with 41 passes of seed 0 the choice is stable from the 30th)."""
+    from learner.loop import watch
+
+    data = record("pass", 12, seed=0)
+    traces, decisions = watch(data, [], RunConfig.quick(), CameraNoise())
+    assert len(traces) == 12
+    assert [d["episode"] for d in decisions] == list(range(1, 13))
+    assert all(d["warranted"] == len(d["spaces"]) for d in decisions)
+    assert decisions[-1]["warranted"] >= 1
+    assert any({"ball_distance", "ball_angle"} <= set(s) for s in decisions[-1]["spaces"])
