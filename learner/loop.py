@@ -257,10 +257,13 @@ def with_observed_starts(
     """`specs` carrying, as ``provenance["starts"]``, the demonstrator's variables at the start
     of each observed segment that reached the spec's goal: the last remarkable sample at least
     one window before the arrival (or the episode's first acting sample), or the first sample
-    after it in the module's initiation set: the ball seen (a start is placed relative to it),
-    every ``keep`` variable held, the goal not yet reached; a segment without such a sample
-    gives no start. Practice starts half its attempts
-    like these (`PracticeConfig.observed_share`)."""
+    after it with the ball seen (a start is placed relative to it) and the goal not yet
+    reached; a segment without such a sample gives no start. A start may lie outside the
+    module's initiation set (a turn's segment often starts on the approach's last stretch,
+    before the ball is held); practice enforces only the kept variables that held at the
+    start. Moving the starts into the initiation set was measured and reverted: the turn
+    reached 73 and 81 of 100 trials instead of 95 and 99 (seeds 0 and 1). Practice starts half
+    its attempts like these (`PracticeConfig.observed_share`)."""
     window = watch.attention.window
     ball = [feature_index("ball_distance"), feature_index("ball_angle")]
     out = []
@@ -277,14 +280,9 @@ def with_observed_starts(
             acting = np.flatnonzero(trace.acting(watch))
             s = int(before[-1]) if before.size else int(acting[0]) if acting.size else 0
             f = trace.features[s : t + 1]
-            ok = np.isfinite(f[:, ball]).all(axis=1) & ~goal[s : t + 1]
-            for v, col in zip(spec.variables, spec.columns, strict=True):
-                if v.role == "keep":
-                    with np.errstate(invalid="ignore"):
-                        ok &= np.abs(v.error(f[:, col])) <= v.tolerance
-            initiation = np.flatnonzero(ok)
-            if initiation.size:
-                starts.append(f[int(initiation[0])].tolist())
+            placeable = np.flatnonzero(np.isfinite(f[:, ball]).all(axis=1) & ~goal[s : t + 1])
+            if placeable.size:
+                starts.append(f[int(placeable[0])].tolist())
         out.append(dataclasses.replace(spec, provenance={**spec.provenance, "starts": starts}))
     return out
 

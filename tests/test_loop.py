@@ -147,23 +147,6 @@ def test_observed_starts_are_where_the_segments_that_reached_the_goal_began(six_
     assert not spec.in_goal(starts).any()
 
 
-def test_observed_starts_of_a_module_that_keeps_the_ball_hold_it(six_passes) -> None:
-    """A turn-like spec keeping the ball at the kicker: its observed starts are taken where the
-    demonstrator already held the ball (its initiation set), never during the approach."""
-    spec = ModuleSpec(
-        "LM2",
-        (
-            VariableGoal("ball_distance", "keep", 0.03, 0.06, 2.4),
-            VariableGoal("ball_receiver_angle", "reach", 0.0, 0.15, 0.7),
-        ),
-    )
-    (with_starts,) = with_observed_starts(six_passes, [spec], WatchConfig())
-    starts = np.asarray(with_starts.provenance["starts"])
-    assert len(starts) >= 4
-    assert (np.abs(starts[:, feature_index("ball_distance")] - 0.03) <= 0.06).all()
-    assert not spec.in_goal(starts).any()
-
-
 def test_stable_since_is_the_first_episode_after_which_the_choice_never_changed() -> None:
     from learner.loop import stable_since
 
