@@ -67,19 +67,26 @@ def information_figure(
 
 
 def learning_curves(
-    curves: dict[str, list[tuple[float, float]]], xlabel: str, title: str, path: Path
+    success: dict[str, list[tuple[float, float]]],
+    returns: dict[str, list[tuple[float, float]]],
+    xlabel: str,
+    title: str,
+    path: Path,
 ) -> Path:
-    """Success rate against env steps (or episodes) per learner."""
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    for name, points in curves.items():
-        if points:
-            x, y = zip(*points, strict=True)
-            ax.plot(x, y, marker="o", label=name)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("success rate")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_title(title)
-    ax.legend(fontsize=8)
+    """Success rate (left) and mean return (right, for the learners that record it) against env
+    steps (or episodes) per learner, from the same greedy evaluations."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.4))
+    for ax, curves, ylabel in ((left, success, "success rate"), (right, returns, "mean return")):
+        for name, points in curves.items():
+            if points:
+                x, y = zip(*points, strict=True)
+                ax.plot(x, y, marker="o", label=name)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        if any(curves.values()):
+            ax.legend(fontsize=8)
+    left.set_ylim(-0.02, 1.02)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from demonstrators import DemonstrationSet
+from learner.primitives import DECISION_REPEAT
 from learner.repertoire import Repertoire, atomic_write_text
 from learner.report.figures import attention_figure, information_figure, learning_curves
 from learner.report.table_one import PAPER_TABLE_I, describe, matches
@@ -108,11 +109,12 @@ def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[
             ]
         lines += _figures(root, behavior, disc, threshold)
     lines += ["| learner | successes | trials | rate |", "|---|---|---|---|"]
-    curves = {}
+    curves, returns = {}, {}
     for name, ev in entry.get("modules", {}).items():
         lines.append(_row(f"module {name} (random starts)", ev))
-        training = _read(root, "training", f"{name}.json")
-        curves[name] = [(2 * p["frames"], p["success_rate"]) for p in training["stats"]["curve"]]
+        points = _read(root, "training", f"{name}.json")["stats"]["curve"]
+        curves[name] = [(DECISION_REPEAT * p["frames"], p["success_rate"]) for p in points]
+        returns[name] = [(DECISION_REPEAT * p["frames"], p["mean_return"]) for p in points]
     h = entry.get("hierarchy")
     if h:
         lines.append(_row(f"integrated {behavior} (env success)", h))
@@ -123,6 +125,7 @@ def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[
     lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
     fig = learning_curves(
         curves,
+        returns,
         "env steps",
         f"{behavior}: learning curves",
         root / "figures" / f"curves_{behavior}.png",
