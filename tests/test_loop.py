@@ -49,8 +49,11 @@ def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run:
     assert "Table I" in report and "| integrated pass (env success) |" in report
     assert (quick_run / "report.html").exists()
     assert {p.name for p in (quick_run / "figures").glob("*.png")} >= {
+        "sensors_pass.png",
         "attention_pass.png",
         "information_pass.png",
+        "curves_pass.png",
+        "sensors_shoot.png",
     }
     assert (
         config_from_dict(json.loads((quick_run / "config.json").read_text())) == RunConfig.quick()

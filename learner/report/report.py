@@ -13,6 +13,7 @@ import numpy as np
 from demonstrators import DemonstrationSet
 from learner.primitives import DECISION_REPEAT
 from learner.repertoire import Repertoire, atomic_write_text
+from learner.report.demo_figure import plot_demo
 from learner.report.figures import attention_figure, information_figure, learning_curves
 from learner.report.table_one import PAPER_TABLE_I, describe, matches
 from learner.spec import ModuleSpec
@@ -57,9 +58,13 @@ def _table_one(specs: list[ModuleSpec]) -> list[str]:
 
 
 def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[str]:
-    """Figs. 4(a)/7(a) (attention over episode 0) and 4(b)/7(b) (information)."""
+    """Fig. 3(b) (the observed sensor values of episode 0), Figs. 4(a)/7(a) (attention over it)
+    and 4(b)/7(b) (information)."""
     figures, lines = root / "figures", []
     demos, watched = root / "demos" / f"{behavior}.npz", root / "watch" / f"{behavior}.npz"
+    if demos.exists():
+        fig = plot_demo(DemonstrationSet.load(demos), 0, figures / f"sensors_{behavior}.png")
+        lines += [f"![sensor values]({fig.relative_to(root)})", ""]
     if demos.exists() and watched.exists():
         labels = DemonstrationSet.load(demos).phase_labels("passer", 0)
         boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
