@@ -1,8 +1,8 @@
-"""Learning from watching, end to end, with the numbers the issues ask for (slow: about seven
+"""Learning from watching, end to end, with the numbers the issues ask for (slow: about nine
 minutes; `make test` runs it on one core while the rest of the suite runs on the other).
 
-Everything here is seeded; the pass modules are trained once with the default budget
-(`DQNConfig()`: 40,000 decisions) and shared by the tests that need them.
+Everything here is seeded; the pass modules and the shot's new module are trained once with
+the default budget (`DQNConfig()`: 40,000 decisions) and shared by the tests that need them.
 """
 
 from __future__ import annotations
@@ -53,6 +53,22 @@ def test_every_discovered_module_reaches_its_goal_in_90_of_100_random_starts(pas
     limit at least 90 times. Measured: see docs/results.md."""
     for module in pass_modules:
         assert evaluate(module, 100, seed=123_000)["successes"] >= 90, module.spec
+
+
+@pytest.fixture(scope="module")
+def shot_modules(shots, pass_modules):
+    """The modules the shots add to the learned pass modules, trained as the loop does."""
+    _, traces = shots
+    found = discover(traces, WATCH, DISCOVERY, pass_modules, "shoot", first_index=3).specs
+    specs = with_observed_starts(traces, found, WATCH)
+    return [train_module(spec, seed=2 + k) for k, spec in enumerate(specs)]
+
+
+def test_the_shots_new_module_reaches_its_goal_in_90_of_100_random_starts(shot_modules) -> None:
+    """LM3, learned after watching the shots, with the default budget: >= 90 of 100 seeded
+    random starts within 8 s. Measured: see docs/results.md."""
+    assert [matches(m.spec, "LM3") for m in shot_modules] == [True]
+    assert evaluate(shot_modules[0], 100, seed=123_000)["successes"] >= 90
 
 
 def test_a_learned_approach_explains_the_shots_approach_so_only_lm3_is_new(
