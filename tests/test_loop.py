@@ -173,3 +173,16 @@ def test_watching_online_decides_after_every_episode_whether_a_module_is_warrant
     assert all(d["warranted"] == len(d["spaces"]) for d in decisions)
     assert decisions[-1]["warranted"] >= 1
     assert any({"ball_distance", "ball_angle"} <= set(s) for s in decisions[-1]["spaces"])
+
+
+def test_a_users_demonstrator_that_cannot_be_imported_stops_the_run_with_its_name(
+    tmp_path: Path, capsys
+) -> None:
+    """`--demonstrator` reaches the recorder: an unknown module:Class fails before anything is
+    learned, with a one-line error naming it."""
+    out = tmp_path / "user"
+    code = main(
+        ["run", "--quick", "--demonstrator", "no_such_module_xyz:Policy", "--out", str(out)]
+    )
+    assert code != 0
+    assert "no_such_module_xyz" in capsys.readouterr().err
