@@ -8,8 +8,9 @@ folder of its own:
   are trained, then the hierarchy over every module and the kick;
 - empty repertoire: ``behaviors=("shoot",)`` with ``seed=1000``: the loop seeds its k-th
   behaviour with ``seed + 1000 k``, so both runs watch the same 41 shots (``record("shoot", 41,
-  seed=1000)``), train and evaluate with the same seeds; everything the shot needs is learned
-  from nothing.
+  seed=1000)``) and evaluate on the same seeds (a new module's training seed is its index
+  among the behaviour's new modules, so LM3 trains with a different seed in the two runs);
+  everything the shot needs is learned from nothing.
 
 Compared: ``summary.json``'s ``behaviors.shoot.training_env_steps`` (`learner.loop`: the new
 modules' practice decisions x 2 control steps, plus the hierarchy's env steps; recording and

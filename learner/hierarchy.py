@@ -22,7 +22,8 @@ tanh) and goal flag, and the encoded variables of every module and of the result
 the *observed result reproduced* (`learner.outcome`): +1 when the attempt's final state is in
 the result region in the observer's own view (the result was inferred from the demonstrations'
 final states), -0.001 per decision. As for modules, the weights kept are those of the best
-learning-curve evaluation (on seeds of their own). The true scenario success of the environment is
+learning-curve evaluation (every `eval_every` attempts and after the last; each point on seeds
+of its own, ties to the later). The true scenario success of the environment is
 recorded for evaluation only.
 """
 
@@ -58,7 +59,8 @@ class HierarchyConfig:
     kick_wait: float = 5.0
     """Seconds to watch the ball after a kick before the attempt ends."""
     step_cost: float = 0.001
-    """Reward per decision (negative): 0.1 over a 10 s attempt, so it only breaks ties."""
+    """Reward per decision (negative): 0.1 over a 10 s attempt (0.2 at the time limit), so it
+    mostly breaks ties."""
     gamma: float = 0.995
     """Discount per decision (0.1 s; a 20 s horizon, the attempt's time limit). At 0.97 and
     0.01 per decision a 4 s turn to the goal was worth no more than kicking at once, and the
@@ -390,7 +392,8 @@ class Hierarchy:
                     updater.step()
                     self.stats.updates += 1
             self.stats.episodes += 1
-            if eval_every and (episode + 1) % eval_every == 0:
+            last = episode + 1 == c.episodes
+            if eval_every and ((episode + 1) % eval_every == 0 or last):
                 point = self.evaluate(eval_episodes, seed=90_000 + episode)
                 self.stats.curve.append(
                     {"episodes": episode + 1, "env_steps": self.stats.env_steps, **point}
@@ -399,7 +402,7 @@ class Hierarchy:
                     best = (point["success_rate"], copy.deepcopy(self.network.state_dict()))
             if on_episode is not None:
                 on_episode(episode)
-        if best is not None and best[0] > self.stats.curve[-1]["success_rate"]:
+        if best is not None:
             self.network.load_state_dict(best[1])  # keep the best evaluated weights
         return self.stats
 

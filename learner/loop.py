@@ -256,7 +256,7 @@ def with_observed_starts(
 ) -> list[ModuleSpec]:
     """`specs` carrying, as ``provenance["starts"]``, the demonstrator's variables at the start
     of each observed segment that reached the spec's goal: the last remarkable sample at least
-    one window before the arrival (or the episode's first acting sample), or the first sample
+    two windows before the arrival (or the episode's first acting sample), or the first sample
     after it with the ball seen (a start is placed relative to it) and the goal not yet
     reached; a segment without such a sample gives no start. A start may lie outside the
     module's initiation set (a turn's segment often starts on the approach's last stretch,

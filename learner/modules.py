@@ -97,6 +97,8 @@ class TrainingStats:
     value_range: tuple[float, float] = (0.0, 1.0)
     """5th and 95th percentile of the unshaped value over states of greedy practice: `value`
     maps them to 0 and 1, so every module's value has the scale the suppression assumes."""
+    resumed_from: list[int] = field(default_factory=list)
+    """Frames at which training resumed from a checkpoint (one entry per resume)."""
     shaping: float = 0.0
     """Weight of the practice's potential; the learned Q includes the potential's future gains,
     so the value of reaching the goal is Q + phi (Ng et al. 1999)."""
@@ -212,6 +214,7 @@ def train_module(
     practice = practice or PracticeConfig()
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # a 64-unit MLP: one thread is faster than two
+    env = None
     try:
         torch.manual_seed(seed)
         env = GymWrapper(PracticeEnv(spec, practice, env_config))
@@ -240,6 +243,7 @@ def train_module(
         path = Path(checkpoint) if checkpoint is not None else None
         if path is not None and path.exists():
             stats, best = _restore(path, loss, optimiser, greedy)
+            stats.resumed_from.append(stats.frames)
         buffer = ReplayBuffer(
             storage=LazyTensorStorage(config.buffer_size), batch_size=config.batch_size
         )
@@ -254,54 +258,53 @@ def train_module(
                 total_frames=-(-remaining // config.frames_per_batch) * config.frames_per_batch,
                 init_random_frames=random_frames or None,
             )
-            module = BehaviorModule(spec, network, stats)
-            next_checkpoint = (
-                stats.frames // config.checkpoint_every + 1
-            ) * config.checkpoint_every
-            next_eval = (stats.frames // config.eval_every + 1) * config.eval_every
-            for batch in collector:
-                buffer.extend(batch.reshape(-1))
-                frames = batch.numel()
-                stats.frames += frames
-                greedy.step(frames)
-                if len(buffer) >= config.batch_size and stats.frames > config.init_random_frames:
-                    for _ in range(config.updates_per_batch):
-                        sample = buffer.sample()
-                        losses = loss(sample)
-                        optimiser.zero_grad()
-                        losses["loss"].backward()
-                        torch.nn.utils.clip_grad_norm_(loss.parameters(), config.grad_clip)
-                        optimiser.step()
-                        updater.step()
-                        stats.updates += 1
-                if stats.frames >= next_eval or stats.frames >= config.frames:
-                    point = evaluate(
-                        module,
-                        config.eval_episodes,
-                        seed + 50_000,  # the same starts at every point: fair comparisons
-                        practice,
-                        env_config,
-                    )
-                    stats.curve.append({"frames": stats.frames, **point})
-                    if best is None or point["success_rate"] >= best[0]:
-                        best = (point["success_rate"], copy.deepcopy(network.state_dict()))
-                    next_eval += config.eval_every
-                stats.seconds = time.perf_counter() - started
-                if path is not None and stats.frames >= next_checkpoint:
-                    _save_checkpoint(path, loss, optimiser, greedy, stats, best)
-                    next_checkpoint += config.checkpoint_every
-                if on_progress is not None:
-                    on_progress(frames)
-            collector.shutdown()
+            try:
+                module = BehaviorModule(spec, network, stats)
+                next_checkpoint = (
+                    stats.frames // config.checkpoint_every + 1
+                ) * config.checkpoint_every
+                next_eval = (stats.frames // config.eval_every + 1) * config.eval_every
+                for batch in collector:
+                    buffer.extend(batch.reshape(-1))
+                    frames = batch.numel()
+                    stats.frames += frames
+                    greedy.step(frames)
+                    if (
+                        len(buffer) >= config.batch_size
+                        and stats.frames > config.init_random_frames
+                    ):
+                        _gradient_steps(loss, optimiser, updater, buffer, config)
+                        stats.updates += config.updates_per_batch
+                    if stats.frames >= next_eval or stats.frames >= config.frames:
+                        point = evaluate(
+                            module,
+                            config.eval_episodes,
+                            seed + 50_000,  # the same starts at every point: fair comparisons
+                            practice,
+                            env_config,
+                        )
+                        stats.curve.append({"frames": stats.frames, **point})
+                        if best is None or point["success_rate"] >= best[0]:
+                            best = (point["success_rate"], copy.deepcopy(network.state_dict()))
+                        next_eval += config.eval_every
+                    stats.seconds = time.perf_counter() - started
+                    if path is not None and stats.frames >= next_checkpoint:
+                        _save_checkpoint(path, loss, optimiser, greedy, stats, best)
+                        next_checkpoint += config.checkpoint_every
+                    if on_progress is not None:
+                        on_progress(frames)
+            finally:  # an exception from `on_progress` must not leak workers
+                collector.shutdown()
         if best is not None:
             network.load_state_dict(best[1])  # keep the best evaluated weights
-        env.close()
         stats.seconds = time.perf_counter() - started
         stats.shaping = practice.shaping
         module = BehaviorModule(spec, network, stats)
         stats.value_range = _value_range(module, practice, env_config, seed + 70_000)
         return module
     finally:
+        if env is not None:
+            env.close()
         torch.set_num_threads(threads)
 
 
@@ -327,6 +330,18 @@ def _value_range(
     return float(lo), float(hi)
 
 
+def _gradient_steps(loss, optimiser, updater, buffer, config: DQNConfig) -> None:
+    """`config.updates_per_batch` DQN updates on replayed batches, each followed by the soft
+    target update."""
+    for _ in range(config.updates_per_batch):
+        losses = loss(buffer.sample())
+        optimiser.zero_grad()
+        losses["loss"].backward()
+        torch.nn.utils.clip_grad_norm_(loss.parameters(), config.grad_clip)
+        optimiser.step()
+        updater.step()
+
+
 def _save_checkpoint(
     path: Path, loss, optimiser, greedy, stats: TrainingStats, best: tuple | None
 ) -> None:
@@ -350,7 +365,8 @@ def _restore(path: Path, loss, optimiser, greedy) -> tuple[TrainingStats, tuple 
         optimiser.load_state_dict(state["optimiser"])
         greedy.load_state_dict(state["greedy"])
         torch.set_rng_state(state["torch_rng"])
-        best = (state["best"]["rate"], state["best"]["weights"]) if state["best"] else None
+        kept = state.get("best")  # absent in checkpoints written before best weights were kept
+        best = (kept["rate"], kept["weights"]) if kept else None
         return TrainingStats(**json.loads(state["stats"])), best
     except (KeyError, RuntimeError, ValueError, TypeError, EOFError) as err:
         raise ValueError(f"checkpoint {path} is corrupt or from another module: {err}") from err
@@ -376,7 +392,8 @@ def load_module(repertoire: Repertoire, name: str) -> BehaviorModule:
     network = _mlp(spec, tuple(info.get("hidden", DQNConfig().hidden)))
     repertoire.load_weights(name, network)
     stats = repertoire.stats(name)
-    known = {k: stats[k] for k in ("frames", "updates", "curve", "seconds") if k in stats}
+    fields = ("frames", "updates", "curve", "seconds", "resumed_from")
+    known = {k: stats[k] for k in fields if k in stats}
     if "value_range" in stats:
         known["value_range"] = tuple(stats["value_range"])
     known["shaping"] = stats.get("shaping", 0.0)

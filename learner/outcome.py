@@ -44,9 +44,10 @@ def infer_result(
     """The result region of `behavior` as a spec (all variables ``reach``), or None.
 
     The space is chosen with the last `final_samples` samples as labels; the region of each
-    chosen variable is then centred on the median of the *last* samples' values and wide enough
-    for `config.tolerance_quantile` of them: a result is where the demonstrations end, all of
-    it, not only its most common bin (a shot ends anywhere across a 2 m goal mouth)."""
+    chosen variable is then centred on the median of each demonstration's *last* sample and wide
+    enough for `config.tolerance_quantile` of them (a variable never seen there is left out): a
+    result is where the demonstrations end, all of it, not only its most common bin (a shot ends
+    anywhere across a 2 m goal mouth)."""
     config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
     labels = final_labels(traces, final_samples)
     chosen = choose(score_spaces(traces, labels, watch, config, achievement=False), config)
@@ -58,6 +59,8 @@ def infer_result(
     for name in chosen.space:
         col = feature_index(name)
         values = final[:, col][np.isfinite(final[:, col])]
+        if values.size == 0:  # never seen at the very end: no region can be placed
+            continue
         spread = np.nanpercentile(everywhere[:, col], 75) - np.nanpercentile(everywhere[:, col], 25)
         centre = (
             float(np.angle(np.mean(np.exp(1j * values))))
@@ -77,6 +80,8 @@ def infer_result(
                 round(float(max(spread, 0.05)), 4),
             )
         )
+    if not variables:
+        return None
     return ModuleSpec(
         name=RESULT_NAME,
         variables=tuple(variables),

@@ -141,7 +141,8 @@ class EpisodeTrace:
     def goal_entries(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
         """(T,) samples at which the demonstrator entered the goal of one of `modules` from
         outside (outside for a whole termination hold before: observation noise makes the goal
-        test flicker at its edge): the end of a recognised behaviour."""
+        test flicker at its edge; so never within the first hold of an episode, where there is no
+        such evidence): the end of a recognised behaviour."""
         out = np.zeros(len(self), dtype=bool)
         if not modules:
             return out
@@ -149,6 +150,7 @@ class EpisodeTrace:
         _, in_goal = value_traces(modules, self.features)
         for g in in_goal:
             recently_in = np.zeros(len(g), dtype=bool)
+            recently_in[:hold] = True
             for d in range(1, hold + 1):
                 recently_in[d:] |= g[:-d]
             out |= g & ~recently_in

@@ -1,4 +1,4 @@
-"""Learning from watching, end to end, with the numbers the issues ask for (slow: about nine
+"""Learning from watching, end to end, with the numbers the issues ask for (slow: about six
 minutes; `make test` runs it on one core while the rest of the suite runs on the other).
 
 Everything here is seeded; the pass modules and the shot's new module are trained once with
@@ -106,7 +106,5 @@ def test_the_integrated_pass_reaches_the_receiver(passes, pass_modules) -> None:
 
 def test_module_specs_round_trip_through_json(pass_modules) -> None:
     for module in pass_modules:
-        assert (
-            ModuleSpec.from_json(module.spec.to_json()).variable_names == module.spec.variable_names
-        )
+        assert ModuleSpec.from_json(module.spec.to_json()) == module.spec
         assert np.isfinite(module.stats.value_range).all()

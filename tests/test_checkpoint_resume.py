@@ -67,6 +67,8 @@ def test_a_killed_training_resumes_from_its_checkpoint_and_reaches_the_goal(tmp_
     assert finished.returncode == 0, finished.stderr[-2000:]
     module = load_module(Repertoire(repertoire), "LM1")
     assert module.stats.frames == 12288
+    (resumed_at,) = module.stats.resumed_from  # a restart from scratch would record none
+    assert 3 * 1024 <= resumed_at <= frames_at_kill + 1024 and resumed_at % 1024 == 0
     assert (
         module.stats.curve[0]["frames"] < frames_at_kill
     )  # the curve from before the kill survived

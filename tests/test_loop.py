@@ -186,3 +186,5 @@ def test_a_users_demonstrator_that_cannot_be_imported_stops_the_run_with_its_nam
     )
     assert code != 0
     assert "no_such_module_xyz" in capsys.readouterr().err
+    assert not (out / "demos" / "pass.npz").exists()
+    assert not (out / "repertoire" / "repertoire.json").exists()

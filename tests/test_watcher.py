@@ -224,3 +224,26 @@ def test_every_clearly_seen_kick_is_recognised_right_after_the_kick_phase(twenty
         lags = np.flatnonzero(trace.kicks) - phase
         assert np.any((lags >= 1) & (lags <= 5)), (k, lags)
     assert clear >= 15
+
+
+def test_goal_entries_need_a_whole_hold_outside_before() -> None:
+    """A module's goal held from the first sample is no entry (no evidence it was ever left);
+    entering after a hold outside is; flickering back in within a hold is not a new entry. The
+    arrival window follows each entry for one hold."""
+    from learner.watcher import EpisodeTrace
+
+    hold = WatchConfig().suppression.hold
+    n = 6 * hold
+    distance = np.full(n, 1.0)
+    distance[: hold // 2] = 0.0  # in the goal at the start
+    distance[3 * hold :] = 0.0  # entered after a long stretch outside
+    distance[3 * hold + 2] = 1.0  # one noisy sample out, back in at once
+    features = np.full((n, len(FEATURES)), np.nan)
+    features[:, FEATURES.index("ball_distance")] = distance
+    zeros = np.zeros(n)
+    trace = EpisodeTrace(features, features, features, zeros, zeros > 0, zeros > 0)
+    spec = ModuleSpec("LM1", (VariableGoal("ball_distance", "reach", 0.0, 0.1, 1.0),))
+    entries = trace.goal_entries([spec], WatchConfig())
+    assert np.flatnonzero(entries).tolist() == [3 * hold]
+    arrivals = trace.arrivals([spec], WatchConfig())
+    assert np.flatnonzero(arrivals).tolist() == list(range(3 * hold, 4 * hold + 1))
