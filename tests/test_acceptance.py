@@ -106,5 +106,12 @@ def test_the_integrated_pass_reaches_the_receiver(passes, pass_modules) -> None:
 
 def test_module_specs_round_trip_through_json(pass_modules) -> None:
     for module in pass_modules:
-        assert ModuleSpec.from_json(module.spec.to_json()) == module.spec
+        text = module.spec.to_json()  # starts hold NaN (unseen variables), != itself
+        again = ModuleSpec.from_json(text)
+        assert again.to_json() == text
+        assert (again.variables, again.name, again.behavior) == (
+            module.spec.variables,
+            module.spec.name,
+            module.spec.behavior,
+        )
         assert np.isfinite(module.stats.value_range).all()
