@@ -20,12 +20,10 @@ Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--
 from __future__ import annotations
 
 import argparse
-import math
 import time
-from collections.abc import Callable
-from typing import TypeVar
 
 import numpy as np
+from timing import best_of
 
 from learner.attention import (
     AttentionConfig,
@@ -34,8 +32,6 @@ from learner.attention import (
     degree_of_attention,
 )
 from learner.noise_scale import normalisation_scale, robust_noise_std
-
-T = TypeVar("T")
 
 
 def synthetic_episode(
@@ -90,16 +86,6 @@ def naive_attention(sigma2: np.ndarray, scale: np.ndarray, change: str) -> np.nd
             r_prev = 1 - prev / scale[m] ** 2 if prev < scale[m] ** 2 else 0.0
             a[t] += max(r_prev - r_now, 0.0) if change == "drop" else abs(r_now - r_prev)
     return a
-
-
-def best_of(repeat: int, fn: Callable[[], T]) -> tuple[float, T]:
-    """Shortest wall time of ``repeat`` calls (the machine may be shared) and the last result."""
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def main() -> None:

@@ -64,7 +64,7 @@ from learner.discovery import DiscoveryConfig, discover
 from learner.feature_noise import CameraNoise
 from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask
 from learner.loop import CANDIDATES, with_observed_starts
-from learner.modules import DQNConfig, train_module
+from learner.modules import DQNConfig, DQNLearner, train_module
 from learner.outcome import infer_result
 from learner.primitives import DECISION_REPEAT, PRIMITIVE_NAMES
 from learner.repertoire import Repertoire
@@ -187,12 +187,10 @@ def train_flat(
     """DQN on `FlatEnv` for `budget` env steps; returns the learning curve, the steps at which
     it first reached `hierarchy_rate` on the `test` attempts (episodes, first seed) and the
     test of its best curve point."""
-    from tensordict.nn import TensorDictSequential
     from torchrl.collectors import Collector
     from torchrl.data import LazyTensorStorage, ReplayBuffer
     from torchrl.envs import GymWrapper
-    from torchrl.modules import MLP, EGreedyModule, QValueActor
-    from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
+    from torchrl.modules import MLP
 
     torch.manual_seed(seed)
     gym_env = FlatEnv(make_task())
@@ -203,31 +201,19 @@ def train_flat(
         out_features=gym_env.task.n_options,
         num_cells=list(dqn.hidden),
     )
-    actor = QValueActor(
-        network, in_keys=["observation"], spec=env.action_spec, action_mask_key="action_mask"
-    )
-    greedy = EGreedyModule(
+    learner = DQNLearner.build(
+        network,
         env.action_spec,
-        eps_init=dqn.eps_start,
-        eps_end=dqn.eps_end,
-        annealing_num_steps=max(1, int(dqn.eps_fraction * budget)),  # in env steps
+        dqn,
+        gamma,
+        max(1, int(dqn.eps_fraction * budget)),  # in env steps
         action_mask_key="action_mask",
     )
-    policy = TensorDictSequential(actor, greedy)
-    loss = DQNLoss(
-        actor,
-        action_space=env.action_spec,
-        loss_function=dqn.loss_function,
-        delay_value=True,
-        double_dqn=True,
-    )
-    loss.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
-    updater = SoftUpdate(loss, tau=dqn.tau)
-    optimiser = torch.optim.Adam(loss.parameters(), lr=dqn.lr)
+    greedy = learner.greedy
     buffer = ReplayBuffer(storage=LazyTensorStorage(dqn.buffer_size), batch_size=dqn.batch_size)
     collector = Collector(
         env,
-        policy,
+        learner.policy,
         frames_per_batch=dqn.frames_per_batch,
         total_frames=-1,
         init_random_frames=dqn.init_random_frames,
@@ -243,14 +229,8 @@ def train_flat(
         anneal = min(1.0, gym_env.env_steps / greedy.annealing_num_steps)
         greedy.eps.fill_(dqn.eps_start + (dqn.eps_end - dqn.eps_start) * anneal)
         if len(buffer) >= dqn.batch_size and frames > dqn.init_random_frames:
-            for _ in range(dqn.updates_per_batch):
-                losses = loss(buffer.sample())
-                optimiser.zero_grad()
-                losses["loss"].backward()
-                torch.nn.utils.clip_grad_norm_(loss.parameters(), dqn.grad_clip)
-                optimiser.step()
-                updater.step()
-                updates += 1
+            learner.gradient_steps(buffer, dqn)
+            updates += dqn.updates_per_batch
         if gym_env.env_steps >= next_point or gym_env.env_steps >= budget:
             point = evaluator.evaluate(curve_episodes, seed=90_000 + len(curve) * 1_000)
             entry = {"env_steps": gym_env.env_steps, "decisions": frames, **point}

@@ -38,16 +38,14 @@ minutes)::
 from __future__ import annotations
 
 import argparse
-import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
-from typing import TypeVar
 
 import numpy as np
 import ruptures as rpt
 from ruptures.metrics import precision_recall
+from timing import best_of
 
 from demonstrators import record
 from learner.feature_noise import CameraNoise
@@ -56,7 +54,6 @@ from learner.segmentation import SegmentationScore, remarkable_points, score, tr
 from learner.watcher import EpisodeTrace, WatchConfig, watch_set
 from msl_env import SensorConfig
 
-T = TypeVar("T")
 MARGIN_SECONDS = 0.5
 PENALTIES = np.geomspace(1.0, 300.0, 8)
 ZERO = SegmentationScore(0, 0, 0)
@@ -90,16 +87,6 @@ METRICS: dict[str, Callable[[Row], float]] = {
     "our metric": lambda r: r.ours.f1,
     "ruptures'": lambda r: r.theirs.f1,
 }
-
-
-def best_of(repeat: int, fn: Callable[[], T]) -> tuple[float, T]:
-    """Shortest wall time of ``repeat`` calls and the last result."""
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def ruptures_input(features: np.ndarray, angular: np.ndarray) -> np.ndarray:

@@ -276,16 +276,21 @@ def make_spec(
         if role is None:
             continue
         values = data.features[:, col]
-        spread = np.nanpercentile(values, 75) - np.nanpercentile(values, 25)
-        scale = round(float(max(spread, 0.05)), 4)
+        scale = value_scale(values)
         if role == "any":
             variables.append(VariableGoal(name_v, "any", None, None, scale))
             continue
         goal_values = values[at_goal & (data.bins[:, col] == goal_b)]
-        centre = _centre(name_v, goal_values, bin_centre(name_v, goal_b))
-        err = np.abs(VariableGoal(name_v, "reach", centre, 1.0, scale).error(goal_values))
-        tolerance = float(max(np.quantile(err, config.tolerance_quantile), 1e-3))
-        variables.append(VariableGoal(name_v, role, round(centre, 4), round(tolerance, 4), scale))
+        variables.append(
+            goal_region(
+                name_v,
+                role,
+                goal_values,
+                scale,
+                config.tolerance_quantile,
+                bin_centre(name_v, goal_b),
+            )
+        )
     return ModuleSpec(
         name=name,
         variables=tuple(variables),
@@ -362,6 +367,28 @@ def _unwrapped(features: np.ndarray) -> np.ndarray:
             if ok.any():
                 x[ok] = np.unwrap(x[ok])
     return out
+
+
+def value_scale(values: np.ndarray) -> float:
+    """A variable's value scale: its interquartile range over the watched samples (>= 0.05)."""
+    spread = np.nanpercentile(values, 75) - np.nanpercentile(values, 25)
+    return round(float(max(spread, 0.05)), 4)
+
+
+def goal_region(
+    name: str,
+    role: str,
+    goal_values: np.ndarray,
+    scale: float,
+    quantile: float,
+    fallback: float,
+) -> VariableGoal:
+    """The goal of one variable: centred on `goal_values` (median; circular mean for angles;
+    `fallback` when none is finite), wide enough for `quantile` of them."""
+    centre = _centre(name, goal_values, fallback)
+    err = np.abs(VariableGoal(name, "reach", centre, 1.0, scale).error(goal_values))
+    tolerance = float(max(np.quantile(err, quantile), 1e-3))
+    return VariableGoal(name, role, round(centre, 4), round(tolerance, 4), scale)
 
 
 def _centre(name: str, values: np.ndarray, fallback: float) -> float:

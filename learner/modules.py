@@ -28,6 +28,7 @@ import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -102,6 +103,68 @@ class TrainingStats:
     shaping: float = 0.0
     """Weight of the practice's potential; the learned Q includes the potential's future gains,
     so the value of reaching the goal is Q + phi (Ng et al. 1999)."""
+
+
+@dataclass
+class DQNLearner:
+    """torchrl's pieces of one double-DQN learner over a Q-network, as `DQNConfig` sets them:
+    a `QValueActor`, `EGreedyModule` exploration (the collector's policy is both), `DQNLoss`
+    with a TD(0) estimator, a `SoftUpdate` target and Adam."""
+
+    actor: Any
+    greedy: Any
+    policy: Any
+    loss: Any
+    updater: Any
+    optimiser: torch.optim.Optimizer
+
+    @classmethod
+    def build(
+        cls,
+        network: torch.nn.Module,
+        action_spec,
+        config: DQNConfig,
+        gamma: float,
+        anneal_steps: int,
+        action_mask_key: str | None = None,
+    ) -> DQNLearner:
+        """`anneal_steps`: frames over which exploration falls from `eps_start` to `eps_end`;
+        `action_mask_key`: where the actions' availability is read, if anywhere."""
+        from torchrl.modules import EGreedyModule, QValueActor
+        from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
+
+        actor = QValueActor(
+            network, in_keys=["observation"], spec=action_spec, action_mask_key=action_mask_key
+        )
+        greedy = EGreedyModule(
+            action_spec,
+            eps_init=config.eps_start,
+            eps_end=config.eps_end,
+            annealing_num_steps=anneal_steps,
+            action_mask_key=action_mask_key,
+        )
+        loss = DQNLoss(
+            actor,
+            action_space=action_spec,
+            loss_function=config.loss_function,
+            delay_value=True,
+            double_dqn=True,
+        )
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
+        updater = SoftUpdate(loss, tau=config.tau)
+        optimiser = torch.optim.Adam(loss.parameters(), lr=config.lr)
+        return cls(actor, greedy, TensorDictSequential(actor, greedy), loss, updater, optimiser)
+
+    def gradient_steps(self, buffer, config: DQNConfig) -> None:
+        """`config.updates_per_batch` updates on replayed batches, each followed by the soft
+        target update."""
+        for _ in range(config.updates_per_batch):
+            losses = self.loss(buffer.sample())
+            self.optimiser.zero_grad()
+            losses["loss"].backward()
+            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), config.grad_clip)
+            self.optimiser.step()
+            self.updater.step()
 
 
 def _mlp(spec: ModuleSpec, hidden: tuple[int, ...]) -> torch.nn.Module:
@@ -207,8 +270,6 @@ def train_module(
     from torchrl.collectors import Collector
     from torchrl.data import LazyTensorStorage, ReplayBuffer
     from torchrl.envs import GymWrapper
-    from torchrl.modules import EGreedyModule, QValueActor
-    from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
 
     config = config or DQNConfig()
     practice = practice or PracticeConfig()
@@ -220,29 +281,12 @@ def train_module(
         env = GymWrapper(PracticeEnv(spec, practice, env_config))
         env.set_seed(seed)
         network = _mlp(spec, config.hidden)
-        actor = QValueActor(network, in_keys=["observation"], spec=env.action_spec)
         anneal = max(1, int(config.eps_fraction * config.frames))
-        greedy = EGreedyModule(
-            env.action_spec,
-            eps_init=config.eps_start,
-            eps_end=config.eps_end,
-            annealing_num_steps=anneal,
-        )
-        policy = TensorDictSequential(actor, greedy)
-        loss = DQNLoss(
-            actor,
-            action_space=env.action_spec,
-            loss_function=config.loss_function,
-            delay_value=True,
-            double_dqn=True,
-        )
-        loss.make_value_estimator(ValueEstimators.TD0, gamma=practice.gamma)
-        updater = SoftUpdate(loss, tau=config.tau)
-        optimiser = torch.optim.Adam(loss.parameters(), lr=config.lr)
+        learner = DQNLearner.build(network, env.action_spec, config, practice.gamma, anneal)
         stats, best = TrainingStats(), None  # best: (success rate, weights) of the curve
         path = Path(checkpoint) if checkpoint is not None else None
         if path is not None and path.exists():
-            stats, best = _restore(path, loss, optimiser, greedy)
+            stats, best = _restore(path, learner)
             stats.resumed_from.append(stats.frames)
         buffer = ReplayBuffer(
             storage=LazyTensorStorage(config.buffer_size), batch_size=config.batch_size
@@ -253,7 +297,7 @@ def train_module(
         if remaining > 0:
             collector = Collector(
                 env,
-                policy,
+                learner.policy,
                 frames_per_batch=config.frames_per_batch,
                 total_frames=-(-remaining // config.frames_per_batch) * config.frames_per_batch,
                 init_random_frames=random_frames or None,
@@ -268,12 +312,12 @@ def train_module(
                     buffer.extend(batch.reshape(-1))
                     frames = batch.numel()
                     stats.frames += frames
-                    greedy.step(frames)
+                    learner.greedy.step(frames)
                     if (
                         len(buffer) >= config.batch_size
                         and stats.frames > config.init_random_frames
                     ):
-                        _gradient_steps(loss, optimiser, updater, buffer, config)
+                        learner.gradient_steps(buffer, config)
                         stats.updates += config.updates_per_batch
                     if stats.frames >= next_eval or stats.frames >= config.frames:
                         point = evaluate(
@@ -289,7 +333,7 @@ def train_module(
                         next_eval += config.eval_every
                     stats.seconds = time.perf_counter() - started
                     if path is not None and stats.frames >= next_checkpoint:
-                        _save_checkpoint(path, loss, optimiser, greedy, stats, best)
+                        _save_checkpoint(path, learner, stats, best)
                         next_checkpoint += config.checkpoint_every
                     if on_progress is not None:
                         on_progress(frames)
@@ -330,27 +374,15 @@ def _value_range(
     return float(lo), float(hi)
 
 
-def _gradient_steps(loss, optimiser, updater, buffer, config: DQNConfig) -> None:
-    """`config.updates_per_batch` DQN updates on replayed batches, each followed by the soft
-    target update."""
-    for _ in range(config.updates_per_batch):
-        losses = loss(buffer.sample())
-        optimiser.zero_grad()
-        losses["loss"].backward()
-        torch.nn.utils.clip_grad_norm_(loss.parameters(), config.grad_clip)
-        optimiser.step()
-        updater.step()
-
-
 def _save_checkpoint(
-    path: Path, loss, optimiser, greedy, stats: TrainingStats, best: tuple | None
+    path: Path, learner: DQNLearner, stats: TrainingStats, best: tuple | None
 ) -> None:
     atomic_torch_save(
         {
             "best": {} if best is None else {"rate": best[0], "weights": best[1]},
-            "loss": loss.state_dict(),
-            "optimiser": optimiser.state_dict(),
-            "greedy": greedy.state_dict(),
+            "loss": learner.loss.state_dict(),
+            "optimiser": learner.optimiser.state_dict(),
+            "greedy": learner.greedy.state_dict(),
             "stats": json.dumps(asdict(stats)),
             "torch_rng": torch.get_rng_state(),
         },
@@ -358,12 +390,12 @@ def _save_checkpoint(
     )
 
 
-def _restore(path: Path, loss, optimiser, greedy) -> tuple[TrainingStats, tuple | None]:
+def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, tuple | None]:
     try:
         state = torch.load(path, weights_only=True)
-        loss.load_state_dict(state["loss"])
-        optimiser.load_state_dict(state["optimiser"])
-        greedy.load_state_dict(state["greedy"])
+        learner.loss.load_state_dict(state["loss"])
+        learner.optimiser.load_state_dict(state["optimiser"])
+        learner.greedy.load_state_dict(state["greedy"])
         torch.set_rng_state(state["torch_rng"])
         kept = state.get("best")  # absent in checkpoints written before best weights were kept
         best = (kept["rate"], kept["weights"]) if kept else None

@@ -17,9 +17,9 @@ import dataclasses
 
 import numpy as np
 
-from learner.discovery import DiscoveryConfig, choose, score_spaces
-from learner.features import ANGULAR, feature_index
-from learner.spec import ModuleSpec, VariableGoal
+from learner.discovery import DiscoveryConfig, choose, goal_region, score_spaces, value_scale
+from learner.features import feature_index
+from learner.spec import ModuleSpec
 from learner.watcher import EpisodeTrace, WatchConfig
 
 RESULT_NAME = "result"
@@ -61,24 +61,9 @@ def infer_result(
         values = final[:, col][np.isfinite(final[:, col])]
         if values.size == 0:  # never seen at the very end: no region can be placed
             continue
-        spread = np.nanpercentile(everywhere[:, col], 75) - np.nanpercentile(everywhere[:, col], 25)
-        centre = (
-            float(np.angle(np.mean(np.exp(1j * values))))
-            if name in ANGULAR
-            else float(np.median(values))
-        )
-        probe = VariableGoal(name, "reach", centre, 1.0, 1.0)
-        tolerance = float(
-            max(np.quantile(np.abs(probe.error(values)), config.tolerance_quantile), 1e-3)
-        )
+        scale = value_scale(everywhere[:, col])
         variables.append(
-            VariableGoal(
-                name,
-                "reach",
-                round(centre, 4),
-                round(tolerance, 4),
-                round(float(max(spread, 0.05)), 4),
-            )
+            goal_region(name, "reach", values, scale, config.tolerance_quantile, np.nan)
         )
     if not variables:
         return None
