@@ -148,14 +148,13 @@ class Repertoire:
             raise RepertoireError(f"{path}: {err}") from err
 
     def stats(self, name: str) -> dict[str, Any]:
-        path = self._module_file(name, "stats.json")
-        try:
-            return json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise RepertoireError(f"{path} is not valid JSON: {err}") from err
+        return self._read_json(name, "stats.json")
 
     def network_info(self, name: str) -> dict[str, Any]:
-        path = self._module_file(name, "network.json")
+        return self._read_json(name, "network.json")
+
+    def _read_json(self, name: str, filename: str) -> dict[str, Any]:
+        path = self._module_file(name, filename)
         try:
             return json.loads(path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as err:

@@ -127,23 +127,10 @@ def test_in_goal_wraps_angles_across_pi() -> None:
     values = np.array([-np.pi + 0.02, np.pi - 0.2, -np.pi + 0.06, np.pi, -np.pi, np.pi - 0.14])
     rows = np.zeros((len(values), len(FEATURES)))
     rows[:, BRA] = values
-    assert back_spec(np.pi - 0.05).in_goal(rows).tolist() == [
-        True,
-        False,
-        False,
-        True,
-        True,
-        True,
-    ]
+    expected = [True, False, False, True, True, True]
+    assert back_spec(np.pi - 0.05).in_goal(rows).tolist() == expected
     rows[:, BRA] = -values
-    assert back_spec(-np.pi + 0.05).in_goal(rows).tolist() == [
-        True,
-        False,
-        False,
-        True,
-        True,
-        True,
-    ]
+    assert back_spec(-np.pi + 0.05).in_goal(rows).tolist() == expected
 
 
 def test_in_goal_needs_reach_and_keep_and_ignores_any() -> None:
