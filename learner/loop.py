@@ -266,11 +266,11 @@ def with_observed_starts(
     its attempts like these (`PracticeConfig.observed_share`)."""
     window = watch.attention.window
     ball = [feature_index("ball_distance"), feature_index("ball_angle")]
+    remarkable_of = [trace.remarkable([], watch) for trace in traces]  # the same for every spec
     out = []
     for spec in specs:
         starts = []
-        for trace in traces:
-            remarkable = trace.remarkable([], watch)
+        for trace, remarkable in zip(traces, remarkable_of, strict=True):
             goal = spec.in_goal(trace.features)
             arrivals = np.flatnonzero(goal & remarkable)
             if arrivals.size == 0:

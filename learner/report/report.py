@@ -62,11 +62,12 @@ def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[st
     and 4(b)/7(b) (information)."""
     figures, lines = root / "figures", []
     demos, watched = root / "demos" / f"{behavior}.npz", root / "watch" / f"{behavior}.npz"
-    if demos.exists():
-        fig = plot_demo(DemonstrationSet.load(demos), 0, figures / f"sensors_{behavior}.png")
+    dataset = DemonstrationSet.load(demos) if demos.exists() else None
+    if dataset is not None:
+        fig = plot_demo(dataset, 0, figures / f"sensors_{behavior}.png")
         lines += [f"![sensor values]({fig.relative_to(root)})", ""]
-    if demos.exists() and watched.exists():
-        labels = DemonstrationSet.load(demos).phase_labels("passer", 0)
+    if dataset is not None and watched.exists():
+        labels = dataset.phase_labels("passer", 0)
         boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
         with np.load(watched) as w:
             A, A_hat = w["A_0"], w["A_hat_0"]
