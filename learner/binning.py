@@ -84,16 +84,31 @@ class CandidateSpaces:
             for combo in itertools.combinations(self.variables, size)
         ]
 
-    def joint(self, bins: np.ndarray, space: tuple[str, ...]) -> tuple[np.ndarray, int]:
-        """Joint bin index (T,) of `space` from per-feature bins (T, len(FEATURES)) and the
-        number of joint bins; -1 where any of its features is unobserved."""
-        columns = [feature_index(n) for n in space]
-        sizes = [n_bins(n) for n in space]
-        strides = np.cumprod([1, *sizes[:-1]])
-        sub = bins[:, columns].astype(np.int64)
+    def size(self, space: tuple[str, ...]) -> int:
+        """Number of joint bins of `space`."""
+        return int(np.prod([n_bins(n) for n in space]))
+
+    def joints(self, bins: np.ndarray, spaces: list[tuple[str, ...]] | None = None) -> np.ndarray:
+        """(len(spaces), T) joint bin index of every space (all by default) from per-feature
+        bins (T, len(FEATURES)): the mixed-radix number of its features' bins (the first
+        feature varies fastest), -1 where any of them is unobserved. One integer matrix
+        product for all spaces."""
+        spaces = self.spaces if spaces is None else spaces
+        strides = np.zeros((bins.shape[1], len(spaces)), dtype=np.int64)
+        for s, space in enumerate(spaces):
+            stride = 1
+            for name in space:
+                strides[feature_index(name), s] = stride
+                stride *= n_bins(name)
+        sub = bins.astype(np.int64)
         joint = sub @ strides
-        joint[(sub < 0).any(axis=1)] = -1
-        return joint, int(np.prod(sizes))
+        unobserved = (sub < 0).astype(np.int64) @ (strides > 0).astype(np.int64)
+        joint[unobserved > 0] = -1
+        return joint.T
+
+    def joint(self, bins: np.ndarray, space: tuple[str, ...]) -> tuple[np.ndarray, int]:
+        """Joint bin index (T,) of one `space` (see `joints`) and its number of joint bins."""
+        return self.joints(bins, [space])[0], self.size(space)
 
     @staticmethod
     def unravel(space: tuple[str, ...], index: int) -> tuple[int, ...]:

@@ -29,7 +29,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from learner.discovery import discover
     from learner.loop import RunConfig
 
     dataset = DemonstrationSet.load(args.demos)
@@ -45,10 +44,7 @@ def main(args: argparse.Namespace) -> int:
             if repertoire.network_info(n).get("kind") == "mlp"
         ]
     camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
-    traces, decisions = watch(dataset, existing, config, camera)
-    found = discover(
-        traces, config.watch, config.discovery, existing, dataset.behavior, len(existing) + 1
-    )
+    traces, decisions, found = watch(dataset, existing, config, camera, len(existing) + 1)
     result = infer_result(traces, config.watch, config.discovery, dataset.behavior)
     for spec in found.specs:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())

@@ -16,32 +16,36 @@ measured effect in docs/method.md:
 2. **Recurrence.** The goal bin is the one reached in the most *distinct demonstrations*
    (ties: most samples), and a module is only made when that share clears `min_recurrence`: a
    goal is what the demonstrations have in common, not what one of them did often.
-3. **One module at a time, explained away by suppression.** After a module is made it joins the
-   repertoire (its value is the spec's proxy until it is trained) and attention is suppressed
-   with it (eqs. 6-9, with option termination) before the next space is chosen, exactly as a
-   learned module would suppress a later behaviour's attention. Discovery stops when no space
-   clears `min_information`.
+3. **One module at a time, its events explained away.** After a module is made, the remarkable
+   samples of the events that reached its goal (every remarkable sample within one window of
+   one that reached it) stop counting, and the next space is chosen from what is left, as a
+   learned module suppresses a later behaviour's attention (`learner.suppression`). Discovery
+   stops when no space clears `min_information`.
 
 A smaller space wins when it scores within `smaller_within` of the best: the paper's Table I
 spaces have two or three variables and a fourth would only fit noise.
+
+**Online.** `OnlineDiscovery` takes the episodes one at a time as the observer watches them:
+each episode's counts go into every candidate space's histograms once
+(`learner.space_histograms`), so the observer can say after every episode whether a new module
+is warranted yet; `discover` is the same over a finished set.
 """
 
 from __future__ import annotations
 
-import warnings
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from learner.binning import CandidateSpaces, bin_centre, bin_indices
+from learner.binning import CandidateSpaces, bin_centre
 from learner.features import ANGULAR, FEATURES, feature_index
-from learner.information import circular_surrogates, corrected_information
+from learner.information import surrogate_shifts
+from learner.space_histograms import EpisodeBins, SpaceHistograms, SpaceScore, reached
 from learner.spec import ModuleSpec, VariableGoal
 from learner.suppression import ValueModule
 from learner.watcher import EpisodeTrace, WatchConfig
 from msl_env import wrap_angle
-
-_ANGULAR = np.array([name in ANGULAR for name in FEATURES])
 
 
 @dataclass(frozen=True)
@@ -95,16 +99,6 @@ class DiscoveryConfig:
             raise ValueError(f"surrogates must be >= 1, got {self.surrogates}")
 
 
-@dataclass(frozen=True)
-class SpaceScore:
-    space: tuple[str, ...]
-    corrected: float
-    raw: float
-    chance: float
-    goal_bin: int
-    recurrence: float
-
-
 @dataclass
 class Round:
     """One selection: every space's score and the module it made (or None)."""
@@ -121,57 +115,23 @@ class DiscoveryResult:
     rounds: list[Round] = field(default_factory=list)
 
 
-SMOOTHING = 5
-"""Samples of the trailing median the achievement test bins (one noisy sample cannot flip it)."""
-
-
-def _trailing_median(x: np.ndarray, k: int) -> np.ndarray:
-    """Per column, the median of the last `k` samples (fewer at the start); angles by their
-    circular mean would differ little over 5 samples, so a plain median of unwrapped values."""
-    out = np.empty_like(x)
-    padded = np.concatenate([np.repeat(x[:1], k - 1, axis=0), x])
-    windows = np.lib.stride_tricks.sliding_window_view(padded, k, axis=0)
-    with warnings.catch_warnings():  # all-NaN windows (an object unseen) stay NaN, silently
-        warnings.simplefilter("ignore", RuntimeWarning)
-        out[:] = (
-            np.nanmedian(windows, axis=-1)
-            if np.isnan(windows).any()
-            else np.median(windows, axis=-1)
-        )
-    return out
-
-
 class _Data:
-    """Concatenated bins, labels and episode offsets of the watched traces."""
+    """The watched episodes' cached arrays, concatenated (for the goal of one chosen space)."""
 
-    def __init__(self, traces: list[EpisodeTrace], window: int):
-        self.features = np.concatenate([t.features for t in traces])
-        self.noise = np.concatenate([t.noise for t in traces])
-        self.bins = bin_indices(self.features)
-        smooth = np.concatenate(
-            [_trailing_median(_unwrapped(t.features), SMOOTHING) for t in traces]
-        )
-        smooth[:, _ANGULAR] = wrap_angle(smooth[:, _ANGULAR])
-        self.smooth_bins = bin_indices(smooth)
-        self.starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
-        self.episode = np.repeat(np.arange(len(traces)), np.diff(self.starts))
+    def __init__(self, episodes: list[EpisodeBins], window: int):
+        self.features = np.concatenate([e.features for e in episodes])
+        self.noise = np.concatenate([e.noise for e in episodes])
+        self.bins = np.concatenate([e.bins for e in episodes])
+        self.smooth_bins = np.concatenate([e.smooth_bins for e in episodes])
+        self.starts = np.concatenate([[0], np.cumsum([len(e) for e in episodes])])
         self.window = window
-        self.n_episodes = len(traces)
+        self.n_episodes = len(episodes)
 
     def changed(self, joint: np.ndarray) -> np.ndarray:
-        """(T,) the demonstrator has just *reached* this joint bin (of smoothed values): it
-        differs from the bin `window` samples earlier and is still the bin `window // 2` samples
-        later (a state passed through on the way elsewhere is not a goal)."""
-        w, h = self.window, self.window // 2
+        """(T,) the demonstrator has just reached this joint bin (`reached`, per episode)."""
         out = np.zeros(len(joint), dtype=bool)
-        for a, b in zip(self.starts[:-1], self.starts[1:], strict=True):
-            if b - a > w + h:
-                now, before, after = (
-                    joint[a + w : b - h],
-                    joint[a : b - w - h],
-                    joint[a + w + h : b],
-                )
-                out[a + w : b - h] = (now >= 0) & (before >= 0) & (now != before) & (after == now)
+        for a, b in itertools.pairwise(self.starts):
+            out[a:b] = reached(joint[a:b], self.window)
         return out
 
 
@@ -184,38 +144,13 @@ def score_spaces(
 ) -> list[SpaceScore]:
     """Score every candidate space against the labels (one bool array per trace); without
     `achievement` a label counts wherever it is (used for the result of a behaviour)."""
-    data = _Data(traces, watch.attention.window)
-    labels = np.concatenate(remarkable)
-    rng = np.random.default_rng(config.seed)
-    shifted = circular_surrogates(labels, data.starts, config.surrogates, rng)
     spaces = CandidateSpaces(config.variables, config.max_size)
-    scores = []
-    for space in spaces.spaces:
-        joint, size = spaces.joint(data.bins, space)
-        if achievement:
-            arrived = data.changed(spaces.joint(data.smooth_bins, space)[0]) & (joint >= 0)
-        else:
-            arrived = joint >= 0
-        y = labels & arrived
-        if not y.any():
-            continue
-        corrected, raw, chance = corrected_information(
-            joint, y, size, shifted & arrived, config.spread
-        )
-        goal, recurrence = _goal_bin(joint, y, data)
-        scores.append(SpaceScore(space, corrected, raw, chance, goal, recurrence))
-    scores.sort(key=lambda s: -s.corrected)
-    return scores
-
-
-def _goal_bin(joint: np.ndarray, y: np.ndarray, data: _Data) -> tuple[int, float]:
-    """The bin reached in the most distinct demonstrations (ties: most samples), and the share."""
-    bins, episodes = joint[y], data.episode[y]
-    pairs = np.unique(np.stack([bins, episodes]), axis=1)
-    distinct = np.bincount(pairs[0])
-    samples = np.bincount(bins, minlength=len(distinct))
-    best = int(np.lexsort((samples, distinct))[-1])
-    return best, float(distinct[best]) / data.n_episodes
+    histograms = SpaceHistograms(spaces, config.surrogates)
+    rng = np.random.default_rng(config.seed)
+    for trace, labels in zip(traces, remarkable, strict=True):
+        episode = EpisodeBins(trace, spaces, watch.attention.window, achievement)
+        histograms.add(episode, labels, surrogate_shifts(len(trace), config.surrogates, rng))
+    return histograms.scores(config.spread)
 
 
 def choose(scores: list[SpaceScore], config: DiscoveryConfig) -> SpaceScore | None:
@@ -235,29 +170,26 @@ def choose(scores: list[SpaceScore], config: DiscoveryConfig) -> SpaceScore | No
 
 def make_spec(
     chosen: SpaceScore,
-    traces: list[EpisodeTrace],
-    remarkable: list[np.ndarray],
+    data: _Data,
+    remarkable: np.ndarray,
     watch: WatchConfig,
     config: DiscoveryConfig,
     name: str,
     behavior: str,
-    achievement: bool = True,
 ) -> ModuleSpec:
     """Turn a chosen space into a module spec: goal centre and tolerance per variable from the
     remarkable samples that reached the goal bin, `arbitrary` where the goal value does not
-    concentrate, and a value scale from the spread of the variable while watching."""
-    data = _Data(traces, watch.attention.window)
+    concentrate, and a value scale from the spread of the variable while watching.
+    `remarkable` is the concatenated labels of `data`'s samples."""
     spaces = CandidateSpaces(config.variables, config.max_size)
     joint, _ = spaces.joint(data.bins, chosen.space)
-    reached = np.concatenate(remarkable)
-    if achievement:
-        reached = reached & data.changed(spaces.joint(data.smooth_bins, chosen.space)[0])
+    reached = remarkable & data.changed(spaces.joint(data.smooth_bins, chosen.space)[0])
     at_goal = reached & (joint == chosen.goal_bin)
     goal_bins = dict(
         zip(chosen.space, CandidateSpaces.unravel(chosen.space, chosen.goal_bin), strict=True)
     )
     variables = []
-    for name_v in config.variables if achievement else chosen.space:
+    for name_v in config.variables:
         col = feature_index(name_v)
         in_space = name_v in goal_bins
         if in_space:
@@ -270,9 +202,7 @@ def make_spec(
             held = data.bins[at_goal, col]
             counts = np.bincount(held[held >= 0], minlength=1)
             goal_b = int(np.argmax(counts))
-        role = _role(
-            name_v, goal_b, in_space, goal_bins, data, reached, at_goal, config, achievement
-        )
+        role = _role(name_v, goal_b, in_space, goal_bins, data, reached, at_goal, config)
         if role is None:
             continue
         values = data.features[:, col]
@@ -302,7 +232,7 @@ def make_spec(
             "min_information": config.min_information,
             "min_recurrence": config.min_recurrence,
         },
-        episodes=len(traces),
+        episodes=data.n_episodes,
         provenance={
             "space_raw_information": round(chosen.raw, 6),
             "chance": round(chosen.chance, 6),
@@ -319,7 +249,6 @@ def _role(
     reached: np.ndarray,
     at_goal: np.ndarray,
     config: DiscoveryConfig,
-    achievement: bool = True,
 ) -> str | None:
     """``reach`` if the demonstrations changed the variable on the way into the goal, ``keep``
     if they held it at the goal value, ``any`` (in the space only) or None (outside the space)
@@ -336,8 +265,6 @@ def _role(
     share = float(np.mean(data.bins[observed, col] == goal_bin)) if observed.any() else 1.0
     if constrained and share < config.arbitrary_share:
         return "any" if in_space else None
-    if not achievement:
-        return "reach"
     seen = at_goal & (data.bins[:, col] >= 0)
     moved = (
         float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[seen]))
@@ -355,18 +282,6 @@ def _spread(name: str, values: np.ndarray) -> float:
     centre = _centre(name, x, float(np.median(x)))
     d = wrap_angle(x - centre) if name in ANGULAR else x - centre
     return float(np.median(np.abs(d)))
-
-
-def _unwrapped(features: np.ndarray) -> np.ndarray:
-    """Angles unwrapped along time (NaN gaps kept), so a median does not average across +-pi."""
-    out = features.copy()
-    for col, name in enumerate(FEATURES):
-        if name in ANGULAR:
-            x = out[:, col]
-            ok = ~np.isnan(x)
-            if ok.any():
-                x[ok] = np.unwrap(x[ok])
-    return out
 
 
 def value_scale(values: np.ndarray) -> float:
@@ -401,37 +316,19 @@ def _centre(name: str, values: np.ndarray, fallback: float) -> float:
 
 
 def _explained(
-    chosen: SpaceScore,
-    traces: list[EpisodeTrace],
-    remarkable: list[np.ndarray],
-    window: int,
-    config: DiscoveryConfig,
-) -> list[np.ndarray]:
-    """Per trace: the remarkable samples of the events that reached the chosen goal (every
-    remarkable sample within one window of a goal-reaching one)."""
-    data = _Data(traces, window)
-    spaces = CandidateSpaces(config.variables, config.max_size)
-    joint, _ = spaces.joint(data.bins, chosen.space)
-    labels = np.concatenate(remarkable)
-    hits = (
-        labels
-        & data.changed(spaces.joint(data.smooth_bins, chosen.space)[0])
-        & (joint == chosen.goal_bin)
-    )
-    out = []
-    for (a, b), lab in zip(
-        zip(data.starts[:-1], data.starts[1:], strict=True), remarkable, strict=True
-    ):
-        h = hits[a:b]
-        near = h.copy()
-        for d in range(1, window + 1):
-            near[d:] |= h[:-d]
-            near[:-d] |= h[d:]
-        out.append(near & lab)
-    return out
+    space_index: int, goal_bin: int, episode: EpisodeBins, labels: np.ndarray, window: int
+) -> np.ndarray:
+    """One episode's remarkable samples of the events that reached the chosen goal: every
+    remarkable sample within one window of one that reached it."""
+    hits = labels & episode.countable[space_index] & (episode.joint[space_index] == goal_bin)
+    near = hits.copy()
+    for d in range(1, window + 1):
+        near[d:] |= hits[:-d]
+        near[:-d] |= hits[d:]
+    return near & labels
 
 
-def _first_valid(scores, traces, remarkable, watch, config, name, behavior):
+def _first_valid(scores, data, remarkable, watch, config, name, behavior):
     """The chosen space and its spec, skipping spaces in which no variable was *reached*
     (every variable arbitrary: nothing for a module to achieve)."""
     remaining = list(scores)
@@ -440,9 +337,105 @@ def _first_valid(scores, traces, remarkable, watch, config, name, behavior):
         if chosen is None:
             return None, None
         try:
-            return chosen, make_spec(chosen, traces, remarkable, watch, config, name, behavior)
+            return chosen, make_spec(chosen, data, remarkable, watch, config, name, behavior)
         except ValueError:
             remaining.remove(chosen)
+
+
+@dataclass
+class _RoundState:
+    """One round's labels and histograms, valid while the earlier rounds' choices (`key`: their
+    spaces and goal bins) stay what they were."""
+
+    key: tuple[tuple[tuple[str, ...], int], ...]
+    histograms: SpaceHistograms
+    labels: list[np.ndarray] = field(default_factory=list)
+
+
+class OnlineDiscovery:
+    """Discovery while the observer watches. `add` each episode as it ends: its bins, labels and
+    surrogate offsets are computed and counted once. `result()` gives exactly what `discover`
+    gives on the episodes so far, at the cost of the scoring plus the new episodes' counts: a
+    later round's histograms (after a module explained its events away) are kept while the
+    earlier rounds choose what they chose before, and recounted over every episode only when
+    one of those choices changes."""
+
+    def __init__(
+        self,
+        watch: WatchConfig,
+        config: DiscoveryConfig,
+        existing: list[ValueModule] | None = None,
+        behavior: str = "",
+        first_index: int = 1,
+    ):
+        self.watch, self.config = watch, config
+        self.behavior, self.first_index = behavior, first_index
+        self._modules = list(existing or [])
+        self._spaces = CandidateSpaces(config.variables, config.max_size)
+        self._rng = np.random.default_rng(config.seed)
+        self._episodes: list[EpisodeBins] = []
+        self._shifts: list[np.ndarray] = []
+        self._remarkable: list[np.ndarray] = []
+        self._rounds: list[_RoundState] = []
+
+    def __len__(self) -> int:
+        return len(self._episodes)
+
+    def add(self, trace: EpisodeTrace) -> None:
+        """Take in one watched episode (its remarkable samples under the fixed repertoire)."""
+        window = self.watch.attention.window
+        self._episodes.append(EpisodeBins(trace, self._spaces, window, achievement=True))
+        self._shifts.append(surrogate_shifts(len(trace), self.config.surrogates, self._rng))
+        self._remarkable.append(trace.remarkable(self._modules, self.watch))
+
+    def result(self) -> DiscoveryResult:
+        """The new modules warranted by the episodes so far, one round per module."""
+        if not self._episodes:
+            raise ValueError("discovery needs at least one watched episode, got none")
+        data = _Data(self._episodes, self.watch.attention.window)
+        result = DiscoveryResult(specs=[])
+        key: tuple = ()
+        previous = None
+        while len(result.specs) < self.config.max_modules:
+            state = self._round(len(result.specs), key, previous)
+            labels = np.concatenate(state.labels)
+            scores = state.histograms.scores(self.config.spread)
+            name = f"LM{self.first_index + len(result.specs)}"
+            chosen, spec = _first_valid(
+                scores, data, labels, self.watch, self.config, name, self.behavior
+            )
+            result.rounds.append(Round(scores, chosen, spec, float(np.mean(labels))))
+            if spec is None:
+                break
+            result.specs.append(spec)
+            key = (*key, (chosen.space, chosen.goal_bin))
+            previous = state
+        return result
+
+    def _round(self, index: int, key: tuple, previous: _RoundState | None) -> _RoundState:
+        """Round `index` (after the choices `key`), brought up to date with every episode."""
+        if index < len(self._rounds) and self._rounds[index].key == key:
+            state = self._rounds[index]
+        else:
+            state = _RoundState(key, SpaceHistograms(self._spaces, self.config.surrogates))
+            del self._rounds[index:]
+            self._rounds.append(state)
+        for i in range(len(state.labels), len(self._episodes)):
+            if previous is None:
+                labels = self._remarkable[i]
+            else:
+                space, goal = key[-1]
+                before = previous.labels[i]
+                labels = before & ~_explained(
+                    self._spaces.spaces.index(space),
+                    goal,
+                    self._episodes[i],
+                    before,
+                    self.watch.attention.window,
+                )
+            state.labels.append(labels)
+            state.histograms.add(self._episodes[i], labels, self._shifts[i])
+        return state
 
 
 def discover(
@@ -453,19 +446,9 @@ def discover(
     behavior: str = "",
     first_index: int = 1,
 ) -> DiscoveryResult:
-    """Find new modules in the watched `traces`, given the `existing` repertoire."""
-    modules: list[ValueModule] = list(existing or [])
-    result = DiscoveryResult(specs=[])
-    remarkable = [t.remarkable(modules, watch) for t in traces]
-    while len(result.specs) < config.max_modules:
-        share = float(np.mean(np.concatenate(remarkable)))
-        scores = score_spaces(traces, remarkable, watch, config)
-        name = f"LM{first_index + len(result.specs)}"
-        chosen, spec = _first_valid(scores, traces, remarkable, watch, config, name, behavior)
-        result.rounds.append(Round(scores, chosen, spec, share))
-        if spec is None:
-            break
-        result.specs.append(spec)
-        explained = _explained(chosen, traces, remarkable, watch.attention.window, config)
-        remarkable = [r & ~e for r, e in zip(remarkable, explained, strict=True)]
-    return result
+    """Find new modules in the watched `traces`, given the `existing` repertoire (all at once;
+    `OnlineDiscovery` is the same, one episode at a time)."""
+    online = OnlineDiscovery(watch, config, existing, behavior, first_index)
+    for trace in traces:
+        online.add(trace)
+    return online.result()

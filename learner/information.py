@@ -30,19 +30,45 @@ def mutual_information(h1: np.ndarray, h2: np.ndarray) -> float:
         raise ValueError(
             f"H1 and H2 must have the same shape, got {np.shape(h1)} and {np.shape(h2)}"
         )
-    h1 = np.asarray(h1, dtype=float).ravel()
-    h2 = np.asarray(h2, dtype=float).ravel()
-    if np.any(h2 > h1) or np.any(h2 < 0):
+    h1 = np.ravel(h1)
+    return float(segment_information(h1, np.ravel(h2)[None], np.array([0, h1.size]))[0, 0])
+
+
+def segment_information(h1: np.ndarray, h2: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """(R, S) I(X; Y) in nats of every segment ``offsets[s]:offsets[s + 1]`` of the bins (one
+    candidate space each) under every labelling: `h1` (B,) visits per bin, `h2` (R, B) labelled
+    visits per bin, one row per labelling. Only occupied bins are evaluated (an empty bin adds
+    nothing), so the cost follows the data, not the number of bins."""
+    h1 = np.asarray(h1)
+    h2 = np.asarray(h2)
+    if h2.ndim != 2 or h2.shape[1] != h1.size:
+        raise ValueError(f"H2 must have shape (rows, {h1.size}), got {h2.shape}")
+    occupied = np.flatnonzero(h1)
+    x1, x2 = h1[occupied], h2[:, occupied]
+    if np.count_nonzero(h2) != np.count_nonzero(x2) or np.any(x2 > x1) or np.any(x2 < 0):
         raise ValueError("H2 must count a subset of H1's visits (0 <= H2 <= H1 per bin)")
-    n = h1.sum()
-    k = h2.sum()
-    if n == 0 or k == 0 or k == n:
-        return 0.0
-    joint = np.concatenate([h2, h1 - h2]) / n
-    px = np.concatenate([h1, h1]) / n
-    py = np.repeat([k / n, 1.0 - k / n], h1.size)
-    nz = joint > 0
-    return float(np.sum(joint[nz] * np.log(joint[nz] / (px[nz] * py[nz]))))
+    x1, x2 = x1.astype(float), x2.astype(float)
+    bounds = np.searchsorted(occupied, offsets)
+    sizes = np.diff(bounds)
+
+    def per_segment(values: np.ndarray) -> np.ndarray:
+        out = np.zeros((values.shape[0], len(sizes)))
+        if occupied.size:
+            out[:, sizes > 0] = np.add.reduceat(values, bounds[:-1][sizes > 0], axis=1)
+        return out
+
+    n = per_segment(x1[None])
+    k = per_segment(x2)
+    segment = np.repeat(np.arange(len(sizes)), sizes)
+    total, share = n[0, segment], k[:, segment] / n[0, segment]
+    px = x1 / total
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p1, p0 = x2 / total, (x1 - x2) / total
+        term1 = np.where(x2 > 0, p1 * np.log(p1 / (px * share)), 0.0)
+        term0 = np.where(x1 > x2, p0 * np.log(p0 / (px * (1.0 - share))), 0.0)
+    information = per_segment(term1 + term0)
+    information[(k == 0) | (k == n)] = 0.0
+    return information
 
 
 def histograms(joint: np.ndarray, labels: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +79,21 @@ def histograms(joint: np.ndarray, labels: np.ndarray, size: int) -> tuple[np.nda
     return h1, h2
 
 
+def surrogate_shifts(length: int, count: int, rng: np.random.Generator) -> np.ndarray:
+    """(count,) random circular offsets of one episode of `length` samples (none drawn for an
+    empty episode, so the generator's sequence depends only on the non-empty episodes)."""
+    if length == 0:
+        return np.zeros(count, dtype=np.int64)
+    return rng.integers(length, size=count)
+
+
+def rotate(labels: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+    """(len(shifts), T) copies of one episode's `labels`, each rotated by its shift."""
+    length = labels.size
+    idx = (np.arange(length)[None, :] - shifts[:, None]) % max(length, 1)
+    return labels[idx]
+
+
 def circular_surrogates(
     labels: np.ndarray, starts: np.ndarray, count: int, rng: np.random.Generator
 ) -> np.ndarray:
@@ -61,29 +102,22 @@ def circular_surrogates(
     labels = np.asarray(labels, dtype=bool)
     out = np.empty((count, labels.size), dtype=bool)
     for a, b in itertools.pairwise(starts):
-        length = b - a
-        if length == 0:
-            continue
-        shifts = rng.integers(length, size=count)
-        idx = (np.arange(length)[None, :] - shifts[:, None]) % length
-        out[:, a:b] = labels[a:b][idx]
+        out[:, a:b] = rotate(labels[a:b], surrogate_shifts(b - a, count, rng))
     return out
 
 
 def corrected_information(
-    joint: np.ndarray,
-    labels: np.ndarray,
-    size: int,
-    surrogates: np.ndarray,
+    h1: np.ndarray,
+    h2: np.ndarray,
+    chance_h2: np.ndarray,
+    offsets: np.ndarray,
     spread: float = 2.0,
-) -> tuple[float, float, float]:
-    """(corrected, raw, chance) information of a space: raw plug-in MI minus the surrogates'
-    mean + `spread` std. `surrogates` are (S, T) label copies (see `circular_surrogates`)."""
-    h1, h2 = histograms(joint, labels, size)
-    raw = mutual_information(h1, h2)
-    ok = joint >= 0
-    chance = [
-        mutual_information(h1, np.bincount(joint[ok & s], minlength=size)) for s in surrogates
-    ]
-    baseline = float(np.mean(chance) + spread * np.std(chance)) if chance else 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per segment of the bins (a candidate space, see `segment_information`): (corrected, raw,
+    chance) information from H1, H2 and the H2 of each surrogate labelling (rows of
+    `chance_h2`, see `circular_surrogates`): the raw plug-in MI minus the surrogates' mean +
+    `spread` std."""
+    raw = segment_information(h1, np.ravel(h2)[None], offsets)[0]
+    chance = segment_information(h1, chance_h2, offsets)
+    baseline = chance.mean(axis=0) + spread * chance.std(axis=0) if len(chance) else 0.0 * raw
     return raw - baseline, raw, baseline

@@ -5,8 +5,10 @@ For each behaviour in `RunConfig.behaviors` (default: pass, then shoot):
 1. **watch** the demonstrations (recorded with the scripted cast, or a user's demonstrator) one
    sample at a time (`learner.watcher.Watcher`), with attention suppressed by the modules already
    in the repertoire; after every episode the observer asks whether a new module is warranted
-   yet (`learner.discovery.discover` on what it has seen so far) and logs the answer;
-2. **discover** the new modules and the behaviour's result (`learner.outcome`);
+   yet (`learner.discovery.OnlineDiscovery`: each episode's counts are added to the
+   histograms once) and logs the answer;
+2. **discover**: the new modules are the last decision's, then the behaviour's result is
+   inferred (`learner.outcome`);
 3. **train** each new module by DQN in the observer's body (`learner.modules`), into the
    repertoire (`learner.repertoire`);
 4. **integrate**: train the options hierarchy over *every* module in the repertoire and the kick
@@ -34,7 +36,7 @@ import torch
 from tqdm import tqdm
 
 from demonstrators import DemonstrationSet, record
-from learner.discovery import DiscoveryConfig, DiscoveryResult, discover
+from learner.discovery import DiscoveryConfig, DiscoveryResult, OnlineDiscovery
 from learner.feature_noise import CameraNoise
 from learner.features import FEATURES, KIND, feature_index
 from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask, save_hierarchy
@@ -180,25 +182,29 @@ def watch(
     existing: list[BehaviorModule],
     config: RunConfig,
     camera: CameraNoise,
-    decide: bool = True,
-) -> tuple[list[EpisodeTrace], list[dict]]:
-    """Watch the recorded episodes online; after each, log whether a new module is warranted."""
+    first_index: int = 1,
+) -> tuple[list[EpisodeTrace], list[dict], DiscoveryResult]:
+    """Watch the recorded episodes online; after each, log whether a new module is warranted
+    (`OnlineDiscovery`: the episode's counts are added once). Returns the traces, the logged
+    decisions and the last decision's full result (the discovery over every episode)."""
     watcher = Watcher(config.watch, camera, list(existing))
+    online = OnlineDiscovery(
+        config.watch, config.discovery, list(existing), dataset.behavior, first_index
+    )
     decisions = []
     for i in _progress(range(dataset.n_episodes), f"watch {dataset.behavior}"):
         for row in dataset.episode(i).observations:
             watcher.observe(row)
-        watcher.end_episode()
-        if decide:
-            found = discover(watcher.traces, config.watch, config.discovery, list(existing))
-            decisions.append(
-                {
-                    "episode": i + 1,
-                    "warranted": len(found.specs),
-                    "spaces": [list(s.variable_names) for s in found.specs],
-                }
-            )
-    return watcher.traces, decisions
+        online.add(watcher.end_episode())
+        found = online.result()
+        decisions.append(
+            {
+                "episode": i + 1,
+                "warranted": len(found.specs),
+                "spaces": [list(s.variable_names) for s in found.specs],
+            }
+        )
+    return watcher.traces, decisions, found
 
 
 def segmentation_summary(
@@ -372,15 +378,7 @@ class _Stages:
         config, folder = self.config, self.folder
         existing = [load_module(folder.repertoire, n) for n in _module_names(folder)]
         camera = CameraNoise.from_sensor(self.env_config.sensor)
-        traces, decisions = watch(dataset, existing, config, camera)
-        found = discover(
-            traces,
-            config.watch,
-            config.discovery,
-            list(existing),
-            self.behavior,
-            first_index=len(existing) + 1,
-        )
+        traces, decisions, found = watch(dataset, existing, config, camera, len(existing) + 1)
         result = infer_result(traces, config.watch, config.discovery, self.behavior)
         if result is None:
             raise ValueError(f"no common result found in the {self.behavior!r} demonstrations")

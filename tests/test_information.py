@@ -18,6 +18,7 @@ from learner.information import (
     corrected_information,
     histograms,
     mutual_information,
+    segment_information,
 )
 
 
@@ -64,6 +65,28 @@ def test_mutual_information_equals_the_entropy_formula(table) -> None:
     assert mutual_information(h1, h2) >= -1e-15
 
 
+@settings(max_examples=100, deadline=None)
+@given(
+    segments=st.lists(tables, min_size=1, max_size=6),
+    rows=st.integers(1, 4),
+    seed=st.integers(0, 2**16),
+)
+def test_every_segment_and_labelling_equals_the_entropy_formula(segments, rows, seed) -> None:
+    """`segment_information` over 1-6 segments of 1-40 bins (one per candidate space) and 1-4
+    labellings: each (labelling, segment) equals the entropy formula of that segment's table
+    alone to 1e-12 nats (bins of other segments and unoccupied bins change nothing)."""
+    rng = np.random.default_rng(seed)
+    h1 = np.concatenate([np.array(visits) for visits, _ in segments])
+    h2 = np.stack([np.floor(h1 * rng.random(h1.size)).astype(int) for _ in range(rows)])
+    offsets = np.concatenate([[0], np.cumsum([len(visits) for visits, _ in segments])])
+    got = segment_information(h1, h2, offsets)
+    assert got.shape == (rows, len(segments))
+    for r in range(rows):
+        for s, (a, b) in enumerate(itertools.pairwise(offsets)):
+            expected = mi_by_entropies(h1[a:b], h2[r, a:b]) if h1[a:b].sum() > 0 else 0.0
+            assert got[r, s] == pytest.approx(expected, abs=1e-12)
+
+
 def test_mutual_information_equals_a_direct_sum_over_samples() -> None:
     """Five random data sets of 300 samples in 12 bins: histograms + I agree with the per-sample
     sum to 1e-12, and the values are not trivially 0 (> 0.001 nats)."""
@@ -95,6 +118,14 @@ def test_degenerate_tables_have_zero_information() -> None:
     assert mutual_information(np.array([5, 5]), np.array([5, 0])) == pytest.approx(math.log(2))
 
 
+def corrected_for_one_space(joint, labels, size, surrogates, spread):
+    """`corrected_information` of one space from its joint bins, labels and surrogate labels."""
+    h1, h2 = histograms(joint, labels, size)
+    chance = np.stack([histograms(joint, s, size)[1] for s in surrogates])
+    corrected, raw, baseline = corrected_information(h1, h2, chance, np.array([0, size]), spread)
+    return float(corrected[0]), float(raw[0]), float(baseline[0])
+
+
 def test_independent_labels_score_the_miller_bias_and_correct_to_zero() -> None:
     """300 draws of 4000 samples in 32 uniform bins with labels independent of them (rate 0.1):
     the plug-in I averages the Miller bias (K - 1) / 2n = 0.003875 nats (within 10 %); minus
@@ -106,7 +137,7 @@ def test_independent_labels_score_the_miller_bias_and_correct_to_zero() -> None:
         x = rng.integers(0, k, n)
         y = rng.random(n) < 0.1
         surrogates = circular_surrogates(y, np.array([0, n]), 10, rng)
-        c, raw, _ = corrected_information(x, y, k, surrogates, spread=0.0)
+        c, raw, _ = corrected_for_one_space(x, y, k, surrogates, spread=0.0)
         raws.append(raw)
         corrected.append(c)
     miller = (k - 1) / (2 * n)
@@ -149,7 +180,7 @@ def scored():
         ("relevant", "irrelevant"): (relevant + 8 * irrelevant, 512),
     }
     return {
-        space: corrected_information(joint, labels, size, surrogates, spread=2.0)
+        space: corrected_for_one_space(joint, labels, size, surrogates, spread=2.0)
         for space, (joint, size) in spaces.items()
     }
 
@@ -258,6 +289,10 @@ def test_h2_above_h1_or_negative_raises() -> None:
         mutual_information(np.array([3, 1]), np.array([2, 2]))
     with pytest.raises(ValueError, match="H2"):
         mutual_information(np.array([3, 1]), np.array([-1, 0]))
+    with pytest.raises(ValueError, match="H2"):  # a labelled visit in a bin never visited
+        mutual_information(np.array([3, 0]), np.array([1, 1]))
+    with pytest.raises(ValueError, match=r"shape \(rows, 2\)"):
+        segment_information(np.array([3, 1]), np.array([1, 0]), np.array([0, 2]))
 
 
 def test_histograms_of_different_sizes_raise() -> None:

@@ -167,7 +167,7 @@ def test_watching_online_decides_after_every_episode_whether_a_module_is_warrant
     from learner.loop import watch
 
     data = record("pass", 12, seed=0)
-    traces, decisions = watch(data, [], RunConfig.quick(), CameraNoise())
+    traces, decisions, _ = watch(data, [], RunConfig.quick(), CameraNoise())
     assert len(traces) == 12
     assert [d["episode"] for d in decisions] == list(range(1, 13))
     assert all(d["warranted"] == len(d["spaces"]) for d in decisions)
