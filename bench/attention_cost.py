@@ -13,7 +13,9 @@ Measured on the same data:
 Prints times, the ratios naive/batch and naive/online, and whether the naive sigma^2 and A equal
 ours to 1e-9. Then, on 41 recorded passes (seed 0), the whole watching pass
 (`learner.watcher.watch_set`: features, per-sample noise, attention, suppression, remarkable
-samples) and the discovery over it (`learner.discovery.discover`, empty repertoire), timed.
+samples) and the discovery over it (`learner.discovery.discover`, empty repertoire), timed; and
+the online decisions (`learner.discovery.OnlineDiscovery`, one after every episode) against
+re-running `discover` from scratch after every episode (total, last decision, ratio).
 Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
 """
 
@@ -104,26 +106,49 @@ def main() -> None:
 
 
 def recorded(episodes: int) -> None:
-    """Watching and discovery over recorded passes, as the loop runs them."""
+    """Watching and discovery over recorded passes, as the loop runs them: batch, then online
+    (a decision after every episode) against re-running the discovery from scratch after every
+    episode, on the same traces."""
     from demonstrators import record
-    from learner.discovery import DiscoveryConfig, discover
+    from learner.discovery import DiscoveryConfig, OnlineDiscovery, discover
     from learner.feature_noise import CameraNoise
     from learner.loop import CANDIDATES
     from learner.watcher import WatchConfig, watch_set
 
+    watch, config = WatchConfig(), DiscoveryConfig(variables=CANDIDATES)
     data = record("pass", episodes, seed=0)
     observations = [ep.observations for ep in data.episodes()]
     samples = sum(len(o) for o in observations)
     start = time.perf_counter()
-    traces = watch_set(observations, WatchConfig(), CameraNoise())
+    traces = watch_set(observations, watch, CameraNoise())
     t_watch = time.perf_counter() - start
     start = time.perf_counter()
-    specs = discover(traces, WatchConfig(), DiscoveryConfig(variables=CANDIDATES), [], "pass").specs
+    specs = discover(traces, watch, config, [], "pass").specs
     t_discover = time.perf_counter() - start
     print(
         f"recorded passes: {episodes} episodes, {samples} samples; watch_set {t_watch:.2f} s "
         f"({t_watch / samples * 1e6:.0f} us/sample), discover {t_discover:.2f} s "
         f"({len(specs)} modules)"
+    )
+
+    online = OnlineDiscovery(watch, config, [], "pass")
+    t_online = []
+    for trace in traces:
+        start = time.perf_counter()
+        online.add(trace)
+        online_specs = online.result().specs
+        t_online.append(time.perf_counter() - start)
+    t_scratch = []
+    for n in range(1, len(traces) + 1):
+        start = time.perf_counter()
+        scratch_specs = discover(traces[:n], watch, config, [], "pass").specs
+        t_scratch.append(time.perf_counter() - start)
+    print(
+        f"a decision after every episode: online {sum(t_online):.2f} s in all, "
+        f"{t_online[-1] * 1e3:.0f} ms for the last; from scratch {sum(t_scratch):.2f} s, "
+        f"{t_scratch[-1] * 1e3:.0f} ms for the last; ratio scratch/online "
+        f"{sum(t_scratch) / sum(t_online):.1f} (last {t_scratch[-1] / t_online[-1]:.1f}); "
+        f"same final modules: {online_specs == scratch_specs}"
     )
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -76,13 +77,18 @@ class CandidateSpaces:
         if not 1 <= self.max_size <= 3:
             raise ValueError(f"max_size must be 1, 2 or 3, got {self.max_size}")
 
-    @property
+    @cached_property
     def spaces(self) -> list[tuple[str, ...]]:
         return [
             combo
             for size in range(1, self.max_size + 1)
             for combo in itertools.combinations(self.variables, size)
         ]
+
+    @cached_property
+    def _strides(self) -> np.ndarray:
+        """(len(FEATURES), len(spaces)) mixed-radix weight of each feature in each space."""
+        return _strides(self.spaces)
 
     def size(self, space: tuple[str, ...]) -> int:
         """Number of joint bins of `space`."""
@@ -93,13 +99,7 @@ class CandidateSpaces:
         bins (T, len(FEATURES)): the mixed-radix number of its features' bins (the first
         feature varies fastest), -1 where any of them is unobserved. One integer matrix
         product for all spaces."""
-        spaces = self.spaces if spaces is None else spaces
-        strides = np.zeros((bins.shape[1], len(spaces)), dtype=np.int64)
-        for s, space in enumerate(spaces):
-            stride = 1
-            for name in space:
-                strides[feature_index(name), s] = stride
-                stride *= n_bins(name)
+        strides = self._strides if spaces is None else _strides(spaces)
         sub = bins.astype(np.int64)
         joint = sub @ strides
         unobserved = (sub < 0).astype(np.int64) @ (strides > 0).astype(np.int64)
@@ -118,3 +118,13 @@ class CandidateSpaces:
             index, b = divmod(index, n_bins(name))
             out.append(b)
         return tuple(out)
+
+
+def _strides(spaces: list[tuple[str, ...]]) -> np.ndarray:
+    strides = np.zeros((len(FEATURES), len(spaces)), dtype=np.int64)
+    for s, space in enumerate(spaces):
+        stride = 1
+        for name in space:
+            strides[feature_index(name), s] = stride
+            stride *= n_bins(name)
+    return strides

@@ -110,14 +110,14 @@ class SpaceHistograms:
         if labels.shape != (len(episode),):
             raise ValueError(f"labels must have shape ({len(episode)},), got {labels.shape}")
         flat = episode.joint + self.offsets[:-1, None]
-        np.add.at(self.h1, flat[episode.joint >= 0], 1)
-        hits = flat[labels[None, :] & episode.countable]
+        self.h1 += np.bincount(flat[episode.joint >= 0], minlength=self.h1.size)
+        space, t = np.nonzero(episode.countable)  # few: arrivals only
+        at = flat[space, t]
+        hits = at[labels[t]]
         np.add.at(self.h2, hits, 1)
         self.distinct[np.unique(hits)] += 1
-        surrogate, space, t = np.nonzero(
-            rotate(labels, shifts)[:, None, :] & episode.countable[None, :, :]
-        )
-        np.add.at(self.chance_h2, (surrogate, flat[space, t]), 1)
+        surrogate, k = np.nonzero(rotate(labels, shifts)[:, t])
+        np.add.at(self.chance_h2, (surrogate, at[k]), 1)
         self.episodes += 1
 
     def scores(self, spread: float) -> list[SpaceScore]:

@@ -5,7 +5,7 @@ velocity and turned by its turn rate, so the previous ball position is first car
 current frame; the difference is then the ball's ground velocity (expressed in the current body
 frame). Finite differences of noisy positions are noisy (about 0.6 m/s for 2 cm noise at 20 Hz),
 so the estimate is exponentially smoothed; `smoothing` is the weight of the newest difference.
-The batch function and the online class give the same numbers.
+The batch function and the online class give the same numbers (to rounding, 1e-12).
 """
 
 from __future__ import annotations
@@ -37,13 +37,31 @@ def ego_velocity(
     """Ground velocity (T, 2) of a point seen at body-frame `points` (T, 2) by a robot with
     `odometry` (T, 3); NaN until two consecutive visible samples exist and after a miss.
 
-    The odometry of sample t is the velocity over the step that led to it."""
-    tracker = BallTracker(dt, smoothing)
+    The odometry of sample t is the velocity over the step that led to it. Vectorised: as a
+    complex number, the smoothed velocity follows v_t = a raw_t + (1 - a) e^(-i turn_t) v_(t-1)
+    (restarting at v = raw after a miss), a linear recurrence solved by a log2(T)-step parallel
+    prefix scan."""
+    if not 0.0 < smoothing <= 1.0:
+        raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
+    points = np.asarray(points, dtype=float)
+    odometry = np.asarray(odometry, dtype=float)
     out = np.full(points.shape, np.nan)
-    for t in range(points.shape[0]):
-        v = tracker.update(points[t] if visible[t] else None, odometry[t])
-        if v is not None:
-            out[t] = v
+    valid = np.zeros(len(points), dtype=bool)  # a finite difference exists at t
+    valid[1:] = visible[1:] & visible[:-1]
+    if not valid.any():
+        return out
+    raw = np.zeros(len(points), dtype=complex)
+    difference = (points[1:] - _carry(points[:-1], odometry[1:], dt)) / dt
+    raw[1:] = difference[:, 0] + 1j * difference[:, 1]
+    continues = valid & np.r_[False, valid[:-1]]
+    gain = np.where(continues, (1.0 - smoothing) * np.exp(-1j * odometry[:, 2] * dt), 0.0)
+    value = np.where(continues, smoothing * raw, np.where(valid, raw, 0.0))
+    step = 1
+    while step < len(points):  # (gain, value) pairs compose as (g1 g2, g2 v1 + v2)
+        value[step:] = value[step:] + gain[step:] * value[:-step]
+        gain[step:] = gain[step:] * gain[:-step]
+        step *= 2
+    out[valid] = np.stack([value.real, value.imag], axis=-1)[valid]
     return out
 
 

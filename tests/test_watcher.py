@@ -41,16 +41,18 @@ def watch_online(observations, modules=None):
 
 
 def test_online_watcher_equals_watch_set(four) -> None:
-    """Per episode: A to 1e-12; features, noise, scale, moving and kicks identical (NaN in the
-    same places); both kinds of episode occur (kick recognised and not)."""
+    """Per episode: A, features, noise and scale to 1e-12 (the batch ball speed is a parallel
+    scan, the online one a running sum), NaN in the same places, moving and kicks identical;
+    both kinds of episode occur (kick recognised and not)."""
     _, observations = four
     batch = watch_set(observations, CONFIG, CAMERA)
     online, _ = watch_online(observations)
     assert len(online) == len(batch) == 4
     for b, o in zip(batch, online, strict=True):
-        np.testing.assert_allclose(o.A, b.A, rtol=0, atol=1e-12)
-        for name in ("features", "noise", "scale", "moving", "kicks"):
-            assert np.array_equal(getattr(o, name), getattr(b, name), equal_nan=True), name
+        for name in ("A", "features", "noise", "scale"):
+            np.testing.assert_allclose(getattr(o, name), getattr(b, name), rtol=0, atol=1e-12)
+        for name in ("moving", "kicks"):
+            assert np.array_equal(getattr(o, name), getattr(b, name)), name
     assert sorted(int(t.kicks.sum()) for t in batch) == [0, 1, 1, 1]
     assert max(t.A.max() for t in batch) > 0.5  # the attention compared is not all zero
 
