@@ -10,8 +10,10 @@ fluctuations read as attention.
 
 The observer knows its own camera (`msl_env.SensorConfig`: distance and bearing noise growing
 with range, heading noise), so it propagates that model through the feature computation by
-first-order error propagation: a central finite difference of every variable with respect to
-every camera reading it uses, vectorised over the samples. ``ball_speed`` comes from a smoothed
+first-order error propagation, with the exact derivative of every variable (a distance or a
+bearing between object centres, `_RELATIONS`) with respect to every camera reading it uses,
+vectorised over the samples (central finite differences through the feature code, which this
+replaced, agree to 1.5e-6 and cost 3.5 times as much). ``ball_speed`` comes from a smoothed
 finite difference of the ball position; its std follows from the position noise and the
 smoothing. A global per-variable calibration factor, the median ratio of the actual second
 differences to the predicted noise (`learner.noise_scale.robust_noise_std` with a reference),
@@ -24,13 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learner.features import ANGULAR, FEATURES, Geometry, relational_features
-from msl_env import SensorConfig, observation_layout, wrap_angle
+from learner.features import FEATURES, Geometry
+from msl_env import SensorConfig, observation_layout
 from msl_env.tracking import DEFAULT_SMOOTHING
 
 _RELATIONAL = len(FEATURES) - 1
-_ANGULAR_REL = np.array([name in ANGULAR for name in FEATURES[:_RELATIONAL]])
-_STEP = 1e-4  # finite-difference step, m or rad: far below the noise, far above round-off
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,31 @@ class CameraNoise:
         )
 
 
+_RELATIONS: dict[str, tuple[tuple[str, str, str, float], ...]] = {
+    "ball_distance": (("distance", "ball", "subject", 1.0),),
+    "ball_angle": (("bearing", "ball", "subject", 1.0),),
+    "receiver_distance": (("distance", "receiver", "subject", 1.0),),
+    "receiver_angle": (("bearing", "receiver", "subject", 1.0),),
+    "ball_receiver_angle": (
+        ("bearing", "receiver", "subject", 1.0),
+        ("bearing", "ball", "subject", -1.0),
+    ),
+    "ball_receiver_distance": (("distance", "receiver", "ball", 1.0),),
+    "goal_distance": (("distance", "goal", "subject", 1.0),),
+    "goal_angle": (("bearing", "goal", "subject", 1.0),),
+    "ball_goal_angle": (
+        ("bearing", "goal", "subject", 1.0),
+        ("bearing", "ball", "subject", -1.0),
+    ),
+    "ball_goal_distance": (("distance", "goal", "ball", 1.0),),
+}
+"""Each relational feature as a signed sum of terms (kind, to, from): the distance between two
+object centres, or the bearing of one seen from the subject (in the subject's frame). Offsets
+(surface radii) do not change a derivative. `tests/test_feature_noise.py` checks the result
+against central finite differences through `learner.features.relational_features`, so a feature
+changed there without its relation here fails."""
+
+
 def feature_noise_std(
     observations: np.ndarray,
     camera: CameraNoise,
@@ -65,42 +90,48 @@ def feature_noise_std(
     smoothing: float = DEFAULT_SMOOTHING,
 ) -> np.ndarray:
     """(T, len(FEATURES)) predicted noise std of every variable of `subject`, per sample; NaN
-    where the variable itself is undefined (an object unseen)."""
+    where the variable itself is undefined (an object unseen).
+
+    First-order propagation with exact derivatives: an object seen at centre X = (d + offset)
+    e^(i b) moves by e^(i b) per metre of distance reading and by i X per radian of bearing; a
+    distance |P - Q| changes by Re(conj(w) dw) / |w| and a bearing arg(w) by Im(dw / w), with
+    w = P - Q; the subject's heading reading turns every bearing by -1 per radian."""
     geometry = geometry or Geometry()
     obs = np.asarray(observations, dtype=float)
     if obs.ndim != 2:
         raise ValueError(f"observations must be (T, D), got shape {obs.shape}")
-    layout = observation_layout("observer")
+    get = observation_layout("observer").decode(obs)
     r, rb = geometry.robot_radius, geometry.ball_radius
-    readings = []  # (column, per-sample std)
-    for obj, offset in (
-        ("ball", r + rb),
-        (subject, 2 * r),
-        (receiver, 2 * r),
-        ("opponent_goal", r),
+    centre, moves = {}, {}  # per object: centre, and (shift per unit reading, reading std) pairs
+    for role, obj, offset in (
+        ("ball", "ball", r + rb),
+        ("subject", subject, 2 * r),
+        ("receiver", receiver, 2 * r),
+        ("goal", "opponent_goal", r),
     ):
-        centre = obs[:, layout.index(f"{obj}.distance")] + offset
-        readings.append(
-            (layout.index(f"{obj}.distance"), camera.distance + camera.distance_per_m * centre)
+        distance = get[f"{obj}.distance"] + offset
+        z = distance * np.exp(1j * get[f"{obj}.bearing"])
+        centre[role] = np.where(get[f"{obj}.visible"] > 0.5, z, np.nan + 0j)
+        moves[role] = (
+            (z / distance, camera.distance + camera.distance_per_m * distance),
+            (1j * z, camera.bearing + camera.bearing_per_m * distance),
         )
-        readings.append(
-            (layout.index(f"{obj}.bearing"), camera.bearing + camera.bearing_per_m * centre)
-        )
-        if obj in (subject, receiver):
-            readings.append((layout.index(f"{obj}.heading"), np.full(len(obs), camera.heading)))
-    perturbed = np.repeat(obs[None], 2 * len(readings), axis=0)
-    for k, (column, _) in enumerate(readings):
-        perturbed[2 * k, :, column] += _STEP
-        perturbed[2 * k + 1, :, column] -= _STEP
-    flat = relational_features(perturbed.reshape(-1, obs.shape[1]), subject, receiver, geometry)
-    values = flat.reshape(len(readings), 2, len(obs), _RELATIONAL)
-    diff = values[:, 0] - values[:, 1]
-    diff[..., _ANGULAR_REL] = wrap_angle(diff[..., _ANGULAR_REL])
-    stds = np.stack([std for _, std in readings])[:, :, None]
-    variance = np.nansum((diff / (2 * _STEP) * stds) ** 2, axis=0)
-    base = relational_features(obs, subject, receiver, geometry)
     out = np.empty((len(obs), len(FEATURES)))
-    out[:, :_RELATIONAL] = np.where(np.isnan(base), np.nan, np.sqrt(variance))
+    for col, name in enumerate(FEATURES[:_RELATIONAL]):
+        gradient = {role: 0j for term in _RELATIONS[name] for role in term[1:3]}
+        turn = 0.0  # derivative with respect to the subject's heading reading
+        for kind, to, origin, sign in _RELATIONS[name]:
+            w = centre[to] - centre[origin]
+            with np.errstate(invalid="ignore", divide="ignore"):  # unseen: NaN, as the feature
+                g = w / np.abs(w) if kind == "distance" else 1j * w / np.abs(w) ** 2
+            gradient[to] = gradient[to] + sign * g
+            gradient[origin] = gradient[origin] - sign * g
+            turn -= sign if kind == "bearing" else 0.0
+        variance = (turn * camera.heading) ** 2
+        for role, g in gradient.items():
+            for shift, std in moves[role]:
+                variance = variance + (np.real(np.conj(g) * shift) * std) ** 2
+        out[:, col] = np.sqrt(variance)
     out[:, -1] = _ball_speed_std(obs, camera, geometry, smoothing)
     return out
 
