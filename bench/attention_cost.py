@@ -136,19 +136,18 @@ def recorded(episodes: int) -> None:
     for trace in traces:
         start = time.perf_counter()
         online.add(trace)
-        online_specs = online.result().specs
+        online.result()
         t_online.append(time.perf_counter() - start)
     t_scratch = []
     for n in range(1, len(traces) + 1):
         start = time.perf_counter()
-        scratch_specs = discover(traces[:n], watch, config, [], "pass").specs
+        discover(traces[:n], watch, config, [], "pass")
         t_scratch.append(time.perf_counter() - start)
     print(
         f"a decision after every episode: online {sum(t_online):.2f} s in all, "
         f"{t_online[-1] * 1e3:.0f} ms for the last; from scratch {sum(t_scratch):.2f} s, "
         f"{t_scratch[-1] * 1e3:.0f} ms for the last; ratio scratch/online "
-        f"{sum(t_scratch) / sum(t_online):.1f} (last {t_scratch[-1] / t_online[-1]:.1f}); "
-        f"same final modules: {online_specs == scratch_specs}"
+        f"{sum(t_scratch) / sum(t_online):.1f} (last {t_scratch[-1] / t_online[-1]:.1f})"
     )
 
 

@@ -1,8 +1,8 @@
 """Fixed bins of every feature and the candidate state spaces built from them.
 
 Bins are fixed in advance (not fitted to the data) so the histograms H1 and H2 can be updated
-one sample at a time while the observer watches, and so the same state falls in the same bin in
-every demonstration:
+while the observer watches (`learner.space_histograms`, episode by episode), and so the same
+state falls in the same bin in every demonstration:
 
 - angles: 16 sectors of 22.5 degrees, one centred on 0 (``ball and receiver line up`` is a bin);
 - distances: doubling widths from 0.1 m (``[<0.1, 0.1-0.2, 0.2-0.4, ..., 3.2-6.4, >6.4]``), fine
@@ -84,6 +84,17 @@ class CandidateSpaces:
             for size in range(1, self.max_size + 1)
             for combo in itertools.combinations(self.variables, size)
         ]
+
+    def index(self, space: tuple[str, ...]) -> int:
+        """Position of `space` in `spaces` (its row in `joints`)."""
+        try:
+            return self._positions[space]
+        except KeyError:
+            raise ValueError(f"{space} is not a candidate space of {self.variables}") from None
+
+    @cached_property
+    def _positions(self) -> dict[tuple[str, ...], int]:
+        return {space: s for s, space in enumerate(self.spaces)}
 
     @cached_property
     def _strides(self) -> np.ndarray:

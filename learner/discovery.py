@@ -4,8 +4,8 @@ For every candidate space (all subsets of 1 to 3 candidate variables, `learner.b
 observer builds H1 (visits per bin, over every watched sample) and H2 (remarkable samples per
 bin) and scores the space by the mutual information between "remarkable" and "in bin x",
 corrected for chance (`learner.information`). The best space becomes a module whose goal is
-H2's most frequent bin. Three engineering choices make this robust; each is documented with its
-measured effect in docs/method.md:
+the bin reached in the most demonstrations (2. below). Three engineering choices make this
+robust; each is documented with its measured effect in docs/method.md:
 
 1. **Achievement.** A remarkable sample counts for a space only when its bin *in that space*
    changed within the last attention window and is still the same half a window later: the
@@ -33,7 +33,6 @@ is warranted yet; `discover` is the same over a finished set.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,7 +40,7 @@ import numpy as np
 from learner.binning import CandidateSpaces, bin_centre
 from learner.features import ANGULAR, FEATURES, feature_index
 from learner.information import surrogate_shifts
-from learner.space_histograms import EpisodeBins, SpaceHistograms, SpaceScore, reached
+from learner.space_histograms import EpisodeBins, SpaceHistograms, SpaceScore
 from learner.spec import ModuleSpec, VariableGoal
 from learner.suppression import ValueModule
 from learner.watcher import EpisodeTrace, WatchConfig
@@ -118,21 +117,17 @@ class DiscoveryResult:
 class _Data:
     """The watched episodes' cached arrays, concatenated (for the goal of one chosen space)."""
 
-    def __init__(self, episodes: list[EpisodeBins], window: int):
+    def __init__(self, episodes: list[EpisodeBins], spaces: CandidateSpaces):
         self.features = np.concatenate([e.features for e in episodes])
         self.noise = np.concatenate([e.noise for e in episodes])
         self.bins = np.concatenate([e.bins for e in episodes])
-        self.smooth_bins = np.concatenate([e.smooth_bins for e in episodes])
-        self.starts = np.concatenate([[0], np.cumsum([len(e) for e in episodes])])
-        self.window = window
         self.n_episodes = len(episodes)
+        self._episodes, self._spaces = episodes, spaces
 
-    def changed(self, joint: np.ndarray) -> np.ndarray:
-        """(T,) the demonstrator has just reached this joint bin (`reached`, per episode)."""
-        out = np.zeros(len(joint), dtype=bool)
-        for a, b in itertools.pairwise(self.starts):
-            out[a:b] = reached(joint[a:b], self.window)
-        return out
+    def reached(self, space: tuple[str, ...]) -> np.ndarray:
+        """(T,) the demonstrator has just reached its bin of `space` (`EpisodeBins.countable`)."""
+        s = self._spaces.index(space)
+        return np.concatenate([e.countable[s] for e in self._episodes])
 
 
 def score_spaces(
@@ -183,7 +178,7 @@ def make_spec(
     `remarkable` is the concatenated labels of `data`'s samples."""
     spaces = CandidateSpaces(config.variables, config.max_size)
     joint, _ = spaces.joint(data.bins, chosen.space)
-    reached = remarkable & data.changed(spaces.joint(data.smooth_bins, chosen.space)[0])
+    reached = remarkable & data.reached(chosen.space)
     at_goal = reached & (joint == chosen.goal_bin)
     goal_bins = dict(
         zip(chosen.space, CandidateSpaces.unravel(chosen.space, chosen.goal_bin), strict=True)
@@ -266,11 +261,7 @@ def _role(
     if constrained and share < config.arbitrary_share:
         return "any" if in_space else None
     seen = at_goal & (data.bins[:, col] >= 0)
-    moved = (
-        float(np.mean(data.changed(data.smooth_bins[:, col].astype(np.int64))[seen]))
-        if seen.any()
-        else 0.0
-    )
+    moved = float(np.mean(data.reached((name,))[seen])) if seen.any() else 0.0
     return "reach" if moved >= config.arbitrary_share else "keep"
 
 
@@ -392,7 +383,7 @@ class OnlineDiscovery:
         """The new modules warranted by the episodes so far, one round per module."""
         if not self._episodes:
             raise ValueError("discovery needs at least one watched episode, got none")
-        data = _Data(self._episodes, self.watch.attention.window)
+        data = _Data(self._episodes, self._spaces)
         result = DiscoveryResult(specs=[])
         key: tuple = ()
         previous = None
@@ -427,7 +418,7 @@ class OnlineDiscovery:
                 space, goal = key[-1]
                 before = previous.labels[i]
                 labels = before & ~_explained(
-                    self._spaces.spaces.index(space),
+                    self._spaces.index(space),
                     goal,
                     self._episodes[i],
                     before,

@@ -19,19 +19,7 @@ information exceeds its extra chance information.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
-
-
-def mutual_information(h1: np.ndarray, h2: np.ndarray) -> float:
-    """I(X; Y) in nats from visit counts `h1` and high-attention counts `h2` (same shape)."""
-    if np.shape(h1) != np.shape(h2):
-        raise ValueError(
-            f"H1 and H2 must have the same shape, got {np.shape(h1)} and {np.shape(h2)}"
-        )
-    h1 = np.ravel(h1)
-    return float(segment_information(h1, np.ravel(h2)[None], np.array([0, h1.size]))[0, 0])
 
 
 def segment_information(h1: np.ndarray, h2: np.ndarray, offsets: np.ndarray) -> np.ndarray:
@@ -43,6 +31,9 @@ def segment_information(h1: np.ndarray, h2: np.ndarray, offsets: np.ndarray) -> 
     h2 = np.asarray(h2)
     if h2.ndim != 2 or h2.shape[1] != h1.size:
         raise ValueError(f"H2 must have shape (rows, {h1.size}), got {h2.shape}")
+    offsets = np.asarray(offsets)
+    if offsets[0] != 0 or offsets[-1] != h1.size or np.any(np.diff(offsets) < 0):
+        raise ValueError(f"offsets must rise from 0 to {h1.size}, got {offsets.tolist()}")
     occupied = np.flatnonzero(h1)
     x1, x2 = h1[occupied], h2[:, occupied]
     if np.count_nonzero(h2) != np.count_nonzero(x2) or np.any(x2 > x1) or np.any(x2 < 0):
@@ -71,14 +62,6 @@ def segment_information(h1: np.ndarray, h2: np.ndarray, offsets: np.ndarray) -> 
     return information
 
 
-def histograms(joint: np.ndarray, labels: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """H1 and H2 of joint bin indices (T,) (-1 = unobserved, skipped) and bool labels (T,)."""
-    ok = joint >= 0
-    h1 = np.bincount(joint[ok], minlength=size)
-    h2 = np.bincount(joint[ok & labels], minlength=size)
-    return h1, h2
-
-
 def surrogate_shifts(length: int, count: int, rng: np.random.Generator) -> np.ndarray:
     """(count,) random circular offsets of one episode of `length` samples (none drawn for an
     empty episode, so the generator's sequence depends only on the non-empty episodes)."""
@@ -94,18 +77,6 @@ def rotate(labels: np.ndarray, shifts: np.ndarray) -> np.ndarray:
     return labels[idx]
 
 
-def circular_surrogates(
-    labels: np.ndarray, starts: np.ndarray, count: int, rng: np.random.Generator
-) -> np.ndarray:
-    """(count, T) copies of `labels` with every episode (``starts[i]:starts[i+1]``) circularly
-    shifted by its own random offset."""
-    labels = np.asarray(labels, dtype=bool)
-    out = np.empty((count, labels.size), dtype=bool)
-    for a, b in itertools.pairwise(starts):
-        out[:, a:b] = rotate(labels[a:b], surrogate_shifts(b - a, count, rng))
-    return out
-
-
 def corrected_information(
     h1: np.ndarray,
     h2: np.ndarray,
@@ -115,7 +86,7 @@ def corrected_information(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per segment of the bins (a candidate space, see `segment_information`): (corrected, raw,
     chance) information from H1, H2 and the H2 of each surrogate labelling (rows of
-    `chance_h2`, see `circular_surrogates`): the raw plug-in MI minus the surrogates' mean +
+    `chance_h2`, labels rotated by `rotate`): the raw plug-in MI minus the surrogates' mean +
     `spread` std."""
     raw = segment_information(h1, np.ravel(h2)[None], offsets)[0]
     chance = segment_information(h1, chance_h2, offsets)

@@ -187,6 +187,8 @@ def watch(
     """Watch the recorded episodes online; after each, log whether a new module is warranted
     (`OnlineDiscovery`: the episode's counts are added once). Returns the traces, the logged
     decisions and the last decision's full result (the discovery over every episode)."""
+    if dataset.n_episodes == 0:
+        raise ValueError(f"the {dataset.behavior!r} demonstrations hold no episode to watch")
     watcher = Watcher(config.watch, camera, list(existing))
     online = OnlineDiscovery(
         config.watch, config.discovery, list(existing), dataset.behavior, first_index

@@ -5,10 +5,11 @@ Discovery (paper III-E, `learner.discovery`) scores a candidate space by the inf
 corrected by the H2 of circularly shifted labels (`learner.information`). Every one of these
 counts is a sum over episodes, so the observer adds an episode's counts once, when the episode
 ends, and a decision after the next episode costs that episode's counts plus the scoring rather
-than a pass over everything watched so far. The episode, not the sample, is the unit because two
-of its inputs exist only at the episode's end: the achievement test of a sample looks half an
-attention window ahead, and a surrogate rotates the episode's labels by an offset modulo its
-length.
+than a recount of everything watched so far. The episode, not the sample, is the unit because
+three of its inputs are final only at the episode's end: the watcher finalises an episode's
+suppressed attention then (a kick is recognised a few samples late), the achievement test of a
+sample looks half an attention window ahead, and a surrogate rotates the episode's labels by an
+offset modulo its length.
 
 All spaces are counted together: one flat array holds every space's bins one after the other
 (in `CandidateSpaces.spaces` order), and an episode's joint bins in every space come from one
@@ -66,24 +67,25 @@ def reached(joint: np.ndarray, window: int) -> np.ndarray:
 
 class EpisodeBins:
     """What discovery keeps of one watched episode: its features and their noise, per-feature
-    bins of the raw values and of their trailing median, and for every candidate space the
-    joint bin (`joint`, -1 unobserved) and where a label may count (`countable`): where the
-    demonstrator has just reached that bin (`reached`, of the smoothed bins) with achievement,
-    wherever the bin is observed without it."""
+    bins, and for every candidate space the joint bin (`joint`, -1 unobserved) and where a label
+    may count (`countable`): with achievement, where the demonstrator has just reached that
+    bin (`reached`, of the bins of the features' trailing median) and it is observed; without
+    it, wherever it is observed."""
 
     def __init__(
         self, trace: EpisodeTrace, spaces: CandidateSpaces, window: int, achievement: bool
     ):
+        if len(trace.features) == 0:
+            raise ValueError("a watched episode needs at least one sample, got an empty one")
         self.features = trace.features
         self.noise = trace.noise
         self.bins = bin_indices(trace.features)
-        smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
-        smooth[:, _ANGULAR] = wrap_angle(smooth[:, _ANGULAR])
-        self.smooth_bins = bin_indices(smooth)
         self.joint = spaces.joints(self.bins)
         self.countable = self.joint >= 0
         if achievement:
-            self.countable &= reached(spaces.joints(self.smooth_bins), window)
+            smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
+            smooth[:, _ANGULAR] = wrap_angle(smooth[:, _ANGULAR])
+            self.countable &= reached(spaces.joints(bin_indices(smooth)), window)
 
     def __len__(self) -> int:
         return len(self.features)
@@ -100,18 +102,22 @@ class SpaceHistograms:
         total = int(self.offsets[-1])
         self.h1 = np.zeros(total, dtype=np.int64)
         self.h2 = np.zeros(total, dtype=np.int64)
-        self.chance_h2 = np.zeros((surrogates, total), dtype=np.int64)
+        self.chance_h2 = np.zeros((surrogates, total), dtype=np.int32)  # the big one: 4 bytes
         self.distinct = np.zeros(total, dtype=np.int64)
         """Per bin: episodes with at least one counted label in it."""
         self.episodes = 0
 
     def add(self, episode: EpisodeBins, labels: np.ndarray, shifts: np.ndarray) -> None:
         """Count one episode under bool `labels` (T,); `shifts` are its surrogate offsets."""
-        if labels.shape != (len(episode),):
-            raise ValueError(f"labels must have shape ({len(episode)},), got {labels.shape}")
+        labels = np.asarray(labels)
+        if labels.dtype != bool or labels.shape != (len(episode),):
+            raise ValueError(
+                f"labels must be bool of shape ({len(episode)},), got {labels.dtype} "
+                f"of shape {labels.shape}"
+            )
         flat = episode.joint + self.offsets[:-1, None]
         self.h1 += np.bincount(flat[episode.joint >= 0], minlength=self.h1.size)
-        space, t = np.nonzero(episode.countable)  # few: arrivals only
+        space, t = np.nonzero(episode.countable)  # with achievement: the arrivals only
         at = flat[space, t]
         hits = at[labels[t]]
         np.add.at(self.h2, hits, 1)

@@ -45,6 +45,7 @@ def ego_velocity(
         raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
     points = np.asarray(points, dtype=float)
     odometry = np.asarray(odometry, dtype=float)
+    visible = np.asarray(visible, dtype=bool)
     out = np.full(points.shape, np.nan)
     valid = np.zeros(len(points), dtype=bool)  # a finite difference exists at t
     valid[1:] = visible[1:] & visible[:-1]
@@ -58,8 +59,10 @@ def ego_velocity(
     value = np.where(continues, smoothing * raw, np.where(valid, raw, 0.0))
     step = 1
     while step < len(points):  # (gain, value) pairs compose as (g1 g2, g2 v1 + v2)
-        value[step:] = value[step:] + gain[step:] * value[:-step]
-        gain[step:] = gain[step:] * gain[:-step]
+        g = gain[step:]
+        restarted = g == 0  # nothing before a restart counts (not even a NaN: 0 * NaN is NaN)
+        value[step:] = value[step:] + np.where(restarted, 0.0, g * value[:-step])
+        gain[step:] = np.where(restarted, 0.0, g * gain[:-step])
         step *= 2
     out[valid] = np.stack([value.real, value.imag], axis=-1)[valid]
     return out

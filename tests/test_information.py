@@ -11,26 +11,21 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference_counts import circular_surrogates, histograms, mi_by_entropies
 
 from learner.discovery import DiscoveryConfig, SpaceScore, choose
 from learner.information import (
-    circular_surrogates,
     corrected_information,
-    histograms,
-    mutual_information,
+    rotate,
     segment_information,
+    surrogate_shifts,
 )
 
 
-def entropy(counts: np.ndarray) -> float:
-    p = counts[counts > 0] / counts.sum()
-    return float(-(p * np.log(p)).sum())
-
-
-def mi_by_entropies(h1: np.ndarray, h2: np.ndarray) -> float:
-    """H(X) + H(Y) - H(X, Y) from the (bins, 2) joint count table."""
-    joint = np.stack([h2, h1 - h2], axis=1).astype(float)
-    return entropy(joint.sum(axis=1)) + entropy(joint.sum(axis=0)) - entropy(joint.ravel())
+def mutual_information(h1, h2) -> float:
+    """The information of one table: `segment_information` with a single segment and row."""
+    h1 = np.asarray(h1)
+    return float(segment_information(h1, np.asarray(h2)[None], np.array([0, h1.size]))[0, 0])
 
 
 def mi_by_samples(x: np.ndarray, y: np.ndarray) -> float:
@@ -60,7 +55,7 @@ def test_mutual_information_equals_the_entropy_formula(table) -> None:
     visits, shares = table
     h1 = np.array(visits)
     h2 = np.floor(h1 * np.array(shares)).astype(int)
-    expected = mi_by_entropies(h1, h2) if h1.sum() > 0 else 0.0
+    expected = mi_by_entropies(h1, h2)
     assert mutual_information(h1, h2) == pytest.approx(expected, abs=1e-12)
     assert mutual_information(h1, h2) >= -1e-15
 
@@ -83,7 +78,7 @@ def test_every_segment_and_labelling_equals_the_entropy_formula(segments, rows, 
     assert got.shape == (rows, len(segments))
     for r in range(rows):
         for s, (a, b) in enumerate(itertools.pairwise(offsets)):
-            expected = mi_by_entropies(h1[a:b], h2[r, a:b]) if h1[a:b].sum() > 0 else 0.0
+            expected = mi_by_entropies(h1[a:b], h2[r, a:b])
             assert got[r, s] == pytest.approx(expected, abs=1e-12)
 
 
@@ -98,14 +93,6 @@ def test_mutual_information_equals_a_direct_sum_over_samples() -> None:
         got = mutual_information(h1, h2)
         assert got == pytest.approx(mi_by_samples(x, y), abs=1e-12)
         assert got > 1e-3
-
-
-def test_histograms_skip_unobserved_samples() -> None:
-    joint = np.array([0, 1, -1, 1, 2, -1])
-    labels = np.array([True, False, True, True, False, False])
-    h1, h2 = histograms(joint, labels, 4)
-    assert h1.tolist() == [1, 2, 1, 0]
-    assert h2.tolist() == [1, 1, 0, 0]
 
 
 def test_degenerate_tables_have_zero_information() -> None:
@@ -250,35 +237,32 @@ def circular_runs(x: np.ndarray) -> list[int]:
     return sorted(runs)
 
 
-def test_circular_surrogates_rotate_each_episode_on_its_own() -> None:
-    """Episodes of 7, 0, 30 and 12 samples, 50 surrogates: every surrogate episode is a
-    rotation of the original one (same label count, same circular run lengths), offsets vary
-    between surrogates and episodes never exchange labels."""
+def test_each_surrogate_is_a_rotation_of_its_episode() -> None:
+    """Episodes of 7, 30 and 12 samples, 50 surrogates each (`surrogate_shifts` + `rotate`):
+    every surrogate is `np.roll` of the episode by its shift (same label count, same circular
+    run lengths), and the offsets vary between surrogates."""
     rng = np.random.default_rng(5)
-    starts = np.array([0, 7, 7, 37, 49])
-    labels = rng.random(49) < 0.3
-    labels[10:16] = True  # one long run
-    out = circular_surrogates(labels, starts, 50, np.random.default_rng(0))
-    assert out.shape == (50, 49) and out.dtype == bool
-    for a, b in itertools.pairwise(starts):
-        if a == b:
-            continue
-        original = labels[a:b]
-        rotations = {tuple(np.roll(original, k)) for k in range(b - a)}
-        for row in out[:, a:b]:
-            assert tuple(row) in rotations
-            assert row.sum() == original.sum()
-            assert circular_runs(row) == circular_runs(original)
-    shifts = {tuple(row) for row in out[:, 7:37]}
-    assert len(shifts) > 10  # 50 draws of 30 offsets give many distinct rotations
+    for length in (7, 30, 12):
+        labels = rng.random(length) < 0.3
+        labels[2:6] = True  # one long run
+        shifts = surrogate_shifts(length, 50, rng)
+        out = rotate(labels, shifts)
+        assert out.shape == (50, length) and out.dtype == bool
+        for row, shift in zip(out, shifts, strict=True):
+            assert np.array_equal(row, np.roll(labels, shift))
+            assert circular_runs(row) == circular_runs(labels)
+        assert len(set(shifts.tolist())) > min(length, 10) // 2
 
 
-def test_surrogates_are_reproducible_from_the_generator() -> None:
-    labels = np.arange(40) % 7 == 0
-    starts = np.array([0, 25, 40])
-    a = circular_surrogates(labels, starts, 5, np.random.default_rng(3))
-    b = circular_surrogates(labels, starts, 5, np.random.default_rng(3))
-    assert np.array_equal(a, b)
+def test_surrogates_are_reproducible_from_the_generator_and_skip_empty_episodes() -> None:
+    """The same generator gives the same shifts; an empty episode draws none (so it does not
+    change the later episodes' shifts)."""
+    a = [surrogate_shifts(n, 5, np.random.default_rng(3)) for n in (25, 15)]
+    b = [surrogate_shifts(n, 5, np.random.default_rng(3)) for n in (25, 15)]
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    rng, skipped = np.random.default_rng(3), np.random.default_rng(3)
+    surrogate_shifts(0, 5, skipped)
+    assert np.array_equal(surrogate_shifts(25, 5, rng), surrogate_shifts(25, 5, skipped))
 
 
 # --- errors ----------------------------------------------------------------------------------
@@ -295,11 +279,10 @@ def test_h2_above_h1_or_negative_raises() -> None:
         segment_information(np.array([3, 1]), np.array([1, 0]), np.array([0, 2]))
 
 
-def test_histograms_of_different_sizes_raise() -> None:
-    with pytest.raises(ValueError, match="same shape"):
+def test_histograms_of_different_sizes_or_bad_segments_raise() -> None:
+    with pytest.raises(ValueError, match=r"H2 must have shape \(rows, 4\), got \(1, 5\)"):
         mutual_information(np.ones(4), np.zeros(5))
-
-
-def test_histograms_of_transposed_shapes_raise() -> None:
-    with pytest.raises(ValueError, match="same shape"):
+    with pytest.raises(ValueError, match="H2 must have shape"):
         mutual_information(np.ones((2, 3)), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match=r"offsets must rise from 0 to 4, got \[0, 3\]"):
+        segment_information(np.ones(4), np.zeros((1, 4)), np.array([0, 3]))

@@ -15,6 +15,7 @@ import pytest
 
 from demonstrators import record
 from learner.cli import main
+from learner.discovery import discover
 from learner.feature_noise import CameraNoise
 from learner.features import FEATURES, feature_index
 from learner.loop import RunConfig, config_from_dict, run, with_observed_starts
@@ -167,7 +168,9 @@ def test_watching_online_decides_after_every_episode_whether_a_module_is_warrant
     from learner.loop import watch
 
     data = record("pass", 12, seed=0)
-    traces, decisions, _ = watch(data, [], RunConfig.quick(), CameraNoise())
+    config = RunConfig.quick()
+    traces, decisions, found = watch(data, [], config, CameraNoise())
+    assert found.specs == discover(traces, config.watch, config.discovery, [], "pass").specs
     assert len(traces) == 12
     assert [d["episode"] for d in decisions] == list(range(1, 13))
     assert all(d["warranted"] == len(d["spaces"]) for d in decisions)

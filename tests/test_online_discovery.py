@@ -3,12 +3,16 @@ it says what `discover` says on the episodes so far, also when an earlier choice
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from reference_counts import circular_surrogates, histograms, mi_by_entropies
 
 from demonstrators import record
+from learner.binning import CandidateSpaces
 from learner.discovery import DiscoveryConfig, OnlineDiscovery, discover
 from learner.feature_noise import CameraNoise
 from learner.loop import CANDIDATES
+from learner.space_histograms import EpisodeBins
 from learner.watcher import WatchConfig, watch_set
 
 WATCH = WatchConfig()
@@ -43,6 +47,48 @@ def test_each_online_decision_equals_discovery_on_the_episodes_so_far(traces) ->
     assert len(online) == 12
     assert len(set(first_choices)) >= 2
     assert counts[-1] == 2 and min(counts) < 2
+
+
+def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
+    """Round 1 over the 12 passes: every space's raw, chance and corrected information, goal bin
+    and recurrence equal a direct computation space by space over the concatenated samples (one
+    bincount per space and labelling, the entropy formula, surrogates rolled per episode, the
+    goal from distinct (bin, episode) pairs), the information to 1e-12 nats; spaces without a
+    counted label are left out, the rest sorted best first."""
+    online = OnlineDiscovery(WATCH, DISCOVERY)
+    for trace in traces:
+        online.add(trace)
+    scores = online.result().rounds[0].scores
+    got = {s.space: s for s in scores}
+    spaces = CandidateSpaces(DISCOVERY.variables, DISCOVERY.max_size)
+    episodes = [EpisodeBins(t, spaces, WATCH.attention.window, True) for t in traces]
+    labels = np.concatenate([t.remarkable([], WATCH) for t in traces])
+    starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
+    episode_of = np.repeat(np.arange(len(traces)), np.diff(starts))
+    rng = np.random.default_rng(DISCOVERY.seed)
+    shifted = circular_surrogates(labels, starts, DISCOVERY.surrogates, rng)
+    for s, space in enumerate(spaces.spaces):
+        joint = np.concatenate([e.joint[s] for e in episodes])
+        countable = np.concatenate([e.countable[s] for e in episodes])
+        y = labels & countable
+        if not y.any():
+            assert space not in got
+            continue
+        size = spaces.size(space)
+        h1, h2 = histograms(joint, y, size)
+        raw = mi_by_entropies(h1, h2)
+        chance = [mi_by_entropies(h1, histograms(joint, r & countable, size)[1]) for r in shifted]
+        baseline = np.mean(chance) + DISCOVERY.spread * np.std(chance)
+        pairs = np.unique(np.stack([joint[y], episode_of[y]]), axis=1)
+        distinct = np.bincount(pairs[0], minlength=size)
+        goal = int(np.lexsort((h2, distinct))[-1])
+        score = got[space]
+        assert score.raw == pytest.approx(raw, abs=1e-12)
+        assert score.chance == pytest.approx(baseline, abs=1e-12)
+        assert score.corrected == pytest.approx(raw - baseline, abs=1e-12)
+        assert (score.goal_bin, score.recurrence) == (goal, distinct[goal] / len(traces))
+    assert [s.corrected for s in scores] == sorted((s.corrected for s in scores), reverse=True)
+    assert len(scores) > 100 and scores[0].corrected > 0.01
 
 
 def test_a_decision_before_any_episode_is_refused() -> None:

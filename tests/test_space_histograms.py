@@ -8,10 +8,11 @@ import itertools
 
 import numpy as np
 import pytest
+from reference_counts import circular_surrogates, histograms
 
 from learner.binning import CandidateSpaces
 from learner.features import ANGULAR, FEATURES
-from learner.information import circular_surrogates, histograms, surrogate_shifts
+from learner.information import surrogate_shifts
 from learner.space_histograms import EpisodeBins, SpaceHistograms, reached
 from learner.watcher import EpisodeTrace
 
@@ -45,9 +46,9 @@ def episodes():
 
 
 def test_histograms_summed_over_episodes_equal_one_count_over_all(episodes) -> None:
-    """H1, H2, every surrogate's H2 and the distinct-episode counts of all 44 spaces, added one
-    episode at a time, equal `learner.information.histograms` over the concatenated samples
-    with the surrogates of `circular_surrogates` (the same generator), exactly; the counts are
+    """H1, H2, every surrogate's H2 and the distinct-episode counts of all 14 spaces, added one
+    episode at a time, equal one bincount over the concatenated samples, with surrogates rolled
+    per episode (`reference_counts`, the same generator), exactly; the counts are
     not trivially empty."""
     traces, labels = episodes
     surrogates = 5
@@ -105,12 +106,22 @@ def test_without_achievement_a_label_counts_wherever_the_space_is_observed(episo
     ).all() and strict.countable.sum() < plain.countable.sum()
 
 
-def test_labels_of_the_wrong_length_are_refused_by_name(episodes) -> None:
+def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episodes) -> None:
+    """Labels of another episode's length, 0/1 integers (they would index, not mask) and an
+    episode without samples each fail with a message naming the value."""
     traces, labels = episodes
     acc = SpaceHistograms(SPACES, 2)
     episode = EpisodeBins(traces[0], SPACES, WINDOW, achievement=True)
-    with pytest.raises(ValueError, match=r"labels must have shape \(60,\), got \(120,\)"):
-        acc.add(episode, labels[1], np.zeros(2, dtype=int))
+    shifts = np.zeros(2, dtype=int)
+    with pytest.raises(ValueError, match=r"bool of shape \(60,\), got bool of shape \(120,\)"):
+        acc.add(episode, labels[1], shifts)
+    with pytest.raises(ValueError, match=r"got int64 of shape \(60,\)"):
+        acc.add(episode, labels[0].astype(np.int64), shifts)
+    empty = random_trace(np.random.default_rng(0), 10)
+    empty.features = empty.features[:0]
+    with pytest.raises(ValueError, match="at least one sample, got an empty one"):
+        EpisodeBins(empty, SPACES, WINDOW, achievement=True)
+    assert acc.episodes == 0
 
 
 def test_joints_of_all_spaces_equal_the_mixed_radix_number_per_space(episodes) -> None:

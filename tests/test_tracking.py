@@ -39,6 +39,21 @@ def test_batch_equals_the_online_tracker_with_gaps(smoothing) -> None:
     assert np.isfinite(got).sum() > 250
 
 
+def test_a_bad_odometry_sample_spoils_the_velocity_only_until_the_next_miss() -> None:
+    """A NaN turn rate at sample 50 makes the tracker's velocity NaN from there on; a miss at
+    100 restarts it: the batch form does the same (finite again from 102, as the tracker)."""
+    n = 200
+    points = np.tile([2.0, 1.0], (n, 1)) + 0.01 * np.arange(n)[:, None]
+    odometry = np.zeros((n, 3))
+    odometry[50, 2] = np.nan
+    visible = np.ones(n, dtype=bool)
+    visible[100] = False
+    expected = online(points, odometry, visible, 0.3)
+    got = ego_velocity(points, odometry, visible.tolist(), DT)  # a list is accepted too
+    assert np.isnan(got[50:102]).all() and np.isfinite(got[102:]).all()
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+
+
 def test_a_ball_rolling_past_a_spinning_robot_reads_its_ground_speed() -> None:
     """A ball rolling at 1.5 m/s seen by a robot spinning in place at 2 rad/s: after the
     smoothing settles, the estimated speed is 1.5 m/s (to 1e-9; no noise)."""

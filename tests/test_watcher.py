@@ -22,6 +22,8 @@ CAMERA = CameraNoise.from_sensor(SensorConfig())
 N = CONFIG.attention.window
 LAYOUT = observation_layout("observer")
 BALL = np.array([n.startswith("ball_") for n in FEATURES])
+SPEED = FEATURES.index("ball_speed")
+NOT_SPEED = np.arange(len(FEATURES)) != SPEED
 
 
 @pytest.fixture(scope="module")
@@ -41,18 +43,19 @@ def watch_online(observations, modules=None):
 
 
 def test_online_watcher_equals_watch_set(four) -> None:
-    """Per episode: A, features, noise and scale to 1e-12 (the batch ball speed is a parallel
-    scan, the online one a running sum), NaN in the same places, moving and kicks identical;
-    both kinds of episode occur (kick recognised and not)."""
+    """Per episode: A and the ball speed to 1e-12 (the batch ball velocity is a parallel scan,
+    the online one a running sum), NaN in the same places; every other feature, the noise, the
+    scale, moving and kicks identical; both kinds of episode occur (kick recognised and not)."""
     _, observations = four
     batch = watch_set(observations, CONFIG, CAMERA)
     online, _ = watch_online(observations)
     assert len(online) == len(batch) == 4
     for b, o in zip(batch, online, strict=True):
-        for name in ("A", "features", "noise", "scale"):
-            np.testing.assert_allclose(getattr(o, name), getattr(b, name), rtol=0, atol=1e-12)
-        for name in ("moving", "kicks"):
-            assert np.array_equal(getattr(o, name), getattr(b, name)), name
+        np.testing.assert_allclose(o.A, b.A, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(o.features[:, SPEED], b.features[:, SPEED], rtol=0, atol=1e-12)
+        assert np.array_equal(o.features[:, NOT_SPEED], b.features[:, NOT_SPEED], equal_nan=True)
+        for name in ("noise", "scale", "moving", "kicks"):
+            assert np.array_equal(getattr(o, name), getattr(b, name), equal_nan=True), name
     assert sorted(int(t.kicks.sum()) for t in batch) == [0, 1, 1, 1]
     assert max(t.A.max() for t in batch) > 0.5  # the attention compared is not all zero
 
