@@ -74,8 +74,8 @@ def test_exact_derivatives_equal_finite_differences_of_the_features(episodes) ->
 
 def test_the_prediction_matches_the_spread_of_noisy_readings(episodes) -> None:
     """One scene (all objects seen), 4000 copies with Gaussian noise on every reading at the
-    camera model's std: each variable's sample std is the predicted one within 6 % (the
-    estimate's own error is 1.1 %)."""
+    camera model's std: each variable's sample std is the predicted one within 4 % (the
+    estimate's own error is 1.1 %; measured: at most 1.3 %)."""
     obs = episodes[0]
     row = next(t for t in range(len(obs)) if np.isfinite(relational_features(obs[t : t + 1])).all())
     scene = obs[row : row + 1].astype(float)
@@ -87,5 +87,5 @@ def test_the_prediction_matches_the_spread_of_noisy_readings(episodes) -> None:
     centred = values - relational_features(scene)
     centred[:, ANGLES] = wrap_angle(centred[:, ANGLES])
     predicted = feature_noise_std(scene, CAMERA)[0, :-1]
-    np.testing.assert_allclose(centred.std(axis=0), predicted, rtol=0.06)
+    np.testing.assert_allclose(centred.std(axis=0), predicted, rtol=0.04)
     assert (predicted > 1e-3).all()  # every variable is noisy, none trivially 0
