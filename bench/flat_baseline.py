@@ -274,7 +274,7 @@ def train_hierarchy(
     specs = with_observed_starts(
         traces, discover(traces, WATCH, DISCOVERY, [], "pass").specs, WATCH
     )
-    result = infer_result(traces, WATCH, DISCOVERY, "pass")
+    result = infer_result(traces, DISCOVERY, "pass")
     partners = {
         a: p for a, p in data.metadata["policies"].items() if a not in ("passer", "observer")
     }

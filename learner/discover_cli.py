@@ -45,7 +45,7 @@ def main(args: argparse.Namespace) -> int:
         ]
     camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
     traces, decisions, found = watch(dataset, existing, config, camera, len(existing) + 1)
-    result = infer_result(traces, config.watch, config.discovery, dataset.behavior)
+    result = infer_result(traces, config.discovery, dataset.behavior)
     for spec in found.specs:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())
     if result is not None:

@@ -131,20 +131,17 @@ class _Data:
 
 
 def score_spaces(
-    traces: list[EpisodeTrace],
-    remarkable: list[np.ndarray],
-    watch: WatchConfig,
-    config: DiscoveryConfig,
-    achievement: bool = True,
+    traces: list[EpisodeTrace], labels: list[np.ndarray], config: DiscoveryConfig
 ) -> list[SpaceScore]:
-    """Score every candidate space against the labels (one bool array per trace); without
-    `achievement` a label counts wherever it is (used for the result of a behaviour)."""
+    """Score every candidate space against the labels (one bool array per trace), each label
+    counting wherever the space is observed, without the achievement test (the result of a
+    behaviour, `learner.outcome`; modules are scored by `OnlineDiscovery`)."""
     spaces = CandidateSpaces(config.variables, config.max_size)
     histograms = SpaceHistograms(spaces, config.surrogates)
     rng = np.random.default_rng(config.seed)
-    for trace, labels in zip(traces, remarkable, strict=True):
-        episode = EpisodeBins(trace, spaces, watch.attention.window, achievement)
-        histograms.add(episode, labels, surrogate_shifts(len(trace), config.surrogates, rng))
+    for trace, y in zip(traces, labels, strict=True):
+        episode = EpisodeBins(trace, spaces, window=None)
+        histograms.add(episode, y, surrogate_shifts(len(trace), config.surrogates, rng))
     return histograms.scores(config.spread)
 
 
@@ -375,7 +372,7 @@ class OnlineDiscovery:
     def add(self, trace: EpisodeTrace) -> None:
         """Take in one watched episode (its remarkable samples under the fixed repertoire)."""
         window = self.watch.attention.window
-        self._episodes.append(EpisodeBins(trace, self._spaces, window, achievement=True))
+        self._episodes.append(EpisodeBins(trace, self._spaces, window))
         self._shifts.append(surrogate_shifts(len(trace), self.config.surrogates, self._rng))
         self._remarkable.append(trace.remarkable(self._modules, self.watch))
 

@@ -381,7 +381,7 @@ class _Stages:
         existing = [load_module(folder.repertoire, n) for n in _module_names(folder)]
         camera = CameraNoise.from_sensor(self.env_config.sensor)
         traces, decisions, found = watch(dataset, existing, config, camera, len(existing) + 1)
-        result = infer_result(traces, config.watch, config.discovery, self.behavior)
+        result = infer_result(traces, config.discovery, self.behavior)
         if result is None:
             raise ValueError(f"no common result found in the {self.behavior!r} demonstrations")
         specs = with_observed_starts(traces, found.specs, config.watch)

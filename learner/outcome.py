@@ -20,7 +20,7 @@ import numpy as np
 from learner.discovery import DiscoveryConfig, choose, goal_region, score_spaces, value_scale
 from learner.features import feature_index
 from learner.spec import ModuleSpec
-from learner.watcher import EpisodeTrace, WatchConfig
+from learner.watcher import EpisodeTrace
 
 RESULT_NAME = "result"
 
@@ -36,7 +36,6 @@ def final_labels(traces: list[EpisodeTrace], final_samples: int) -> list[np.ndar
 
 def infer_result(
     traces: list[EpisodeTrace],
-    watch: WatchConfig,
     config: DiscoveryConfig,
     behavior: str = "",
     final_samples: int = 5,
@@ -50,7 +49,7 @@ def infer_result(
     anywhere across a 2 m goal mouth)."""
     config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
     labels = final_labels(traces, final_samples)
-    chosen = choose(score_spaces(traces, labels, watch, config, achievement=False), config)
+    chosen = choose(score_spaces(traces, labels, config), config)
     if chosen is None:
         return None
     final = np.stack([t.features[-1] for t in traces])

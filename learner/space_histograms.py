@@ -68,13 +68,11 @@ def reached(joint: np.ndarray, window: int) -> np.ndarray:
 class EpisodeBins:
     """What discovery keeps of one watched episode: its features and their noise, per-feature
     bins, and for every candidate space the joint bin (`joint`, -1 unobserved) and where a label
-    may count (`countable`): with achievement, where the demonstrator has just reached that
-    bin (`reached`, of the bins of the features' trailing median) and it is observed; without
-    it, wherever it is observed."""
+    may count (`countable`): with an achievement `window`, where the demonstrator has just
+    reached that bin (`reached`, of the bins of the features' trailing median) and it is
+    observed; with None, wherever it is observed (the result of a behaviour)."""
 
-    def __init__(
-        self, trace: EpisodeTrace, spaces: CandidateSpaces, window: int, achievement: bool
-    ):
+    def __init__(self, trace: EpisodeTrace, spaces: CandidateSpaces, window: int | None):
         if len(trace.features) == 0:
             raise ValueError("a watched episode needs at least one sample, got an empty one")
         self.features = trace.features
@@ -82,7 +80,7 @@ class EpisodeBins:
         self.bins = bin_indices(trace.features)
         self.joint = spaces.joints(self.bins)
         self.countable = self.joint >= 0
-        if achievement:
+        if window is not None:
             smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
             smooth[:, _ANGULAR] = wrap_angle(smooth[:, _ANGULAR])
             self.countable &= reached(spaces.joints(bin_indices(smooth)), window)

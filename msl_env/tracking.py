@@ -27,6 +27,11 @@ def _carry(previous: np.ndarray, odometry: np.ndarray, dt: float) -> np.ndarray:
     )
 
 
+def _check_smoothing(smoothing: float) -> None:
+    if not 0.0 < smoothing <= 1.0:
+        raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
+
+
 def ego_velocity(
     points: np.ndarray,
     odometry: np.ndarray,
@@ -41,8 +46,7 @@ def ego_velocity(
     complex number, the smoothed velocity follows v_t = a raw_t + (1 - a) e^(-i turn_t) v_(t-1)
     (restarting at v = raw after a miss), a linear recurrence solved by a log2(T)-step parallel
     prefix scan."""
-    if not 0.0 < smoothing <= 1.0:
-        raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
+    _check_smoothing(smoothing)
     points = np.asarray(points, dtype=float)
     odometry = np.asarray(odometry, dtype=float)
     visible = np.asarray(visible, dtype=bool)
@@ -72,8 +76,7 @@ class BallTracker:
     """Online form of `ego_velocity`: one sample in, the smoothed velocity (or None) out."""
 
     def __init__(self, dt: float, smoothing: float = DEFAULT_SMOOTHING):
-        if not 0.0 < smoothing <= 1.0:
-            raise ValueError(f"smoothing must be in (0, 1], got {smoothing}")
+        _check_smoothing(smoothing)
         self.dt = dt
         self.smoothing = smoothing
         self.reset()

@@ -95,7 +95,7 @@ def test_the_integrated_pass_reaches_the_receiver(passes, pass_modules) -> None:
     attempts on the inferred result, gets the ball to the receiver (under its control) in at
     least 85 of 100 seeded attempts, issue 6's target. Measured: see docs/results.md."""
     _, traces = passes
-    result = infer_result(traces, WATCH, DISCOVERY, "pass")
+    result = infer_result(traces, DISCOVERY, "pass")
     task = OptionsTask(
         pass_modules, result, "pass", HierarchyConfig(), partners={"receiver": "receive"}
     )

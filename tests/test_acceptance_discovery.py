@@ -41,8 +41,8 @@ def test_passing_yields_the_paper_lm1_and_lm2_for_at_least_4_of_5_seeds(passes) 
 def test_the_results_are_inferred_from_the_final_states(passes, shots) -> None:
     """What the demonstrations' final states share: the ball at the receiver's surface for
     passes (goal centre < 0.1 m), the ball at the goal mouth for shots (< 1 m from its centre)."""
-    pass_result = infer_result(passes[0][1], WATCH, DISCOVERY, "pass")
-    shot_result = infer_result(shots[1], WATCH, DISCOVERY, "shoot")
+    pass_result = infer_result(passes[0][1], DISCOVERY, "pass")
+    shot_result = infer_result(shots[1], DISCOVERY, "shoot")
     assert [v.name for v in pass_result.variables] == ["ball_receiver_distance"]
     assert pass_result.variables[0].centre < 0.1
     assert "ball_goal_distance" in [v.name for v in shot_result.variables]

@@ -61,7 +61,7 @@ def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
     scores = online.result().rounds[0].scores
     got = {s.space: s for s in scores}
     spaces = CandidateSpaces(DISCOVERY.variables, DISCOVERY.max_size)
-    episodes = [EpisodeBins(t, spaces, WATCH.attention.window, True) for t in traces]
+    episodes = [EpisodeBins(t, spaces, WATCH.attention.window) for t in traces]
     labels = np.concatenate([t.remarkable([], WATCH) for t in traces])
     starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
     episode_of = np.repeat(np.arange(len(traces)), np.diff(starts))

@@ -54,7 +54,7 @@ def test_histograms_summed_over_episodes_equal_one_count_over_all(episodes) -> N
     surrogates = 5
     acc = SpaceHistograms(SPACES, surrogates)
     rng = np.random.default_rng(3)
-    bins = [EpisodeBins(t, SPACES, WINDOW, achievement=True) for t in traces]
+    bins = [EpisodeBins(t, SPACES, WINDOW) for t in traces]
     for episode, y in zip(bins, labels, strict=True):
         acc.add(episode, y, surrogate_shifts(len(episode), surrogates, rng))
     starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
@@ -98,8 +98,8 @@ def test_a_bin_counts_as_reached_only_when_the_demonstrator_arrives_and_stays() 
 
 def test_without_achievement_a_label_counts_wherever_the_space_is_observed(episodes) -> None:
     traces, _ = episodes
-    plain = EpisodeBins(traces[0], SPACES, WINDOW, achievement=False)
-    strict = EpisodeBins(traces[0], SPACES, WINDOW, achievement=True)
+    plain = EpisodeBins(traces[0], SPACES, window=None)
+    strict = EpisodeBins(traces[0], SPACES, WINDOW)
     assert np.array_equal(plain.countable, plain.joint >= 0)
     assert (
         strict.countable <= plain.countable
@@ -111,7 +111,7 @@ def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episo
     episode without samples each fail with a message naming the value."""
     traces, labels = episodes
     acc = SpaceHistograms(SPACES, 2)
-    episode = EpisodeBins(traces[0], SPACES, WINDOW, achievement=True)
+    episode = EpisodeBins(traces[0], SPACES, WINDOW)
     shifts = np.zeros(2, dtype=int)
     with pytest.raises(ValueError, match=r"bool of shape \(60,\), got bool of shape \(120,\)"):
         acc.add(episode, labels[1], shifts)
@@ -120,7 +120,7 @@ def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episo
     empty = random_trace(np.random.default_rng(0), 10)
     empty.features = empty.features[:0]
     with pytest.raises(ValueError, match="at least one sample, got an empty one"):
-        EpisodeBins(empty, SPACES, WINDOW, achievement=True)
+        EpisodeBins(empty, SPACES, WINDOW)
     assert acc.episodes == 0
 
 
