@@ -5,18 +5,18 @@ samples (15 s at 20 Hz) of 11 state variables, piecewise linear with random kink
 measurement noise, some variables angular (wrapped to (-pi, pi]) and occlusion gaps (NaN).
 Measured on the same data:
 
-- online: :class:`learner.attention.OnlineAttention`, one ``update`` per sample;
-- batch: :func:`learner.attention.degree_of_attention`, one call per episode;
+- online: :class:`learner.observe.attention.OnlineAttention`, one ``update`` per sample;
+- batch: :func:`learner.observe.attention.degree_of_attention`, one call per episode;
 - naive: every window of every variable fitted with ``np.polyfit(t, x, 1, cov=True)``, angles
   unwrapped with ``np.unwrap`` per NaN-separated run, windows with a NaN skipped.
 
 Prints times, the ratios naive/batch and naive/online, and whether the naive sigma^2 and A equal
 ours to 1e-9. Then, on 41 recorded passes (seed 0), the whole watching pass
-(`learner.watcher.watch_set`: features, per-sample noise, attention, suppression, remarkable
-samples) and the discovery over it (`learner.discovery.discover`, empty repertoire), timed; and
-the online decisions (`learner.discovery.OnlineDiscovery`, one after every episode) against
-re-running `discover` from scratch after every episode (total, last decision, ratio).
-Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
+(`learner.observe.watcher.watch_set`: features, per-sample noise, attention, suppression, remarkable
+samples) and the discovery over it (`learner.discover.selection.discover`, empty repertoire), timed;
+and the online decisions (`learner.discover.selection.OnlineDiscovery`, one after every episode)
+against re-running `discover` from scratch after every episode (total, last decision, ratio). Run:
+``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ import time
 import numpy as np
 from timing import best_of
 
-from learner.attention import (
+from learner.observe.attention import (
     AttentionConfig,
     AttentionTrace,
     OnlineAttention,
     degree_of_attention,
 )
-from learner.noise_scale import normalisation_scale, robust_noise_std
+from learner.observe.noise_scale import normalisation_scale, robust_noise_std
 
 
 def synthetic_episode(
@@ -110,10 +110,9 @@ def recorded(episodes: int) -> None:
     (a decision after every episode) against re-running the discovery from scratch after every
     episode, on the same traces."""
     from demonstrators import record
-    from learner.discovery import DiscoveryConfig, OnlineDiscovery, discover
-    from learner.feature_noise import CameraNoise
-    from learner.loop import CANDIDATES
-    from learner.watcher import WatchConfig, watch_set
+    from learner.discover import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
+    from learner.observe.feature_noise import CameraNoise
+    from learner.observe.watcher import WatchConfig, watch_set
 
     watch, config = WatchConfig(), DiscoveryConfig(variables=CANDIDATES)
     data = record("pass", episodes, seed=0)

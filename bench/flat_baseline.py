@@ -1,33 +1,33 @@
-"""A flat learner against the options hierarchy on the pass, at the same env-step budget (issue 6).
+"""A flat learner against the options hierarchy on the pass, at the same env-step budget.
 
 Both learn on the same torchrl stack and are scored by the same test:
 
-- hierarchy: as in ``tests/test_acceptance.py``: ``record("pass", 41, seed=0)``, watched
-  (`learner.watcher.watch_set`), the modules discovered with an empty repertoire, given their
-  observed starts (`learner.loop.with_observed_starts`), each trained
-  by `learner.modules.train_module` (``DQNConfig()``, seed k), the result inferred
-  (`learner.outcome.infer_result`), the hierarchy (`learner.hierarchy`, ``HierarchyConfig()``,
-  receiver ``receive``) trained with seed 0. Its env steps: every module's practice decisions
-  x `DECISION_REPEAT` plus the hierarchy's own (``HierarchyStats.env_steps``), as
-  `learner.loop._acquisition_steps` counts them. With ``--from-run RUN`` the hierarchy's
+- hierarchy: as in ``tests/acceptance/test_learning.py``: ``record("pass", 41, seed=0)``, watched
+  (`learner.observe.watcher.watch_set`), the modules discovered with an empty repertoire, given
+  their observed starts (`learner.discover.with_observed_starts`), each trained by
+  `learner.act.training.train_module` (``DQNConfig()``, seed k), the result inferred
+  (`learner.discover.outcome.infer_result`), the hierarchy (`learner.act.hierarchy`,
+  ``HierarchyConfig()``, receiver ``receive``) trained with seed 0. Its env steps: every module's
+  practice decisions x `DECISION_REPEAT` plus the hierarchy's own (``HierarchyStats.env_steps``), as
+  ``learner.run.stages.BehaviorStages`` counts them. With ``--from-run RUN`` the hierarchy's
   numbers, result region and evaluation seeds are read from a finished ``msl-learn run`` folder
   instead (``summary.json``: ``behaviors.pass.training_env_steps`` and its evaluation).
 - flat: one DQN from the observer's full observation to one action per decision, trained for the
   hierarchy's env steps (``--budget-factor`` times them). The state: every entry of the observer's
   ``soccer_v0`` observation, normalised (distances / 5 m, each bearing and heading as its sine and
   cosine, odometry over the top speed and turn rate, flags as they are); 28 inputs. The actions: the
-  14 motion primitives of `learner.primitives` (one decision, two control steps) and the hierarchy's
-  kick options (`HierarchyConfig.kick_powers`, with the same line-up and watching the ball
-  afterwards). It *is* `OptionsTask` with every primitive as an option that lasts one decision and
-  no modules: the same starts (the observer in the passer's place, the receiver playing
+  14 motion primitives of `learner.act.primitives` (one decision, two control steps) and the
+  hierarchy's kick options (`HierarchyConfig.kick_powers`, with the same line-up and watching the
+  ball afterwards). It *is* `OptionsTask` with every primitive as an option that lasts one decision
+  and no modules: the same starts (the observer in the passer's place, the receiver playing
   ``receive``), the same kick initiation set (passed as the action mask, as to the hierarchy), the
-  same reward (the inferred result reproduced: +1 at the end, minus `HierarchyConfig.step_cost`
-  per decision), the same 20 s limit. Learner: torchrl's `Collector` over a `GymWrapper`,
-  `QValueActor` on an `MLP` (64, 64), `EGreedyModule` (annealed over 60 % of the budget's env
-  steps), `ReplayBuffer` on `LazyTensorStorage`, `DQNLoss` (double DQN, smooth L1, TD(0),
-  `HierarchyConfig.gamma` per decision as the hierarchy's), `SoftUpdate`: ``DQNConfig()``'s
-  batch, learning rate, updates per collected frame, buffer and gradient clipping, as
-  `train_module` uses them.
+  same reward (the inferred result reproduced: +1 at the end, minus `HierarchyConfig.step_cost` per
+  decision), the same 20 s limit. Learner: torchrl's `Collector` over a `GymWrapper`, `QValueActor`
+  on an `MLP` (64, 64), `EGreedyModule` (annealed over 60 % of the budget's env steps),
+  `ReplayBuffer` on `LazyTensorStorage`, `DQNLoss` (double DQN, smooth L1, TD(0),
+  `HierarchyConfig.gamma` per decision as the hierarchy's), `SoftUpdate`: ``DQNConfig()``'s batch,
+  learning rate, updates per collected frame, buffer and gradient clipping, as `train_module` uses
+  them.
 
 Both keep the weights of their best learning-curve point (20 greedy attempts on seeds of their
 own; the flat learner evaluates every tenth of its budget), both are tested on the same 100
@@ -37,7 +37,7 @@ result reached is printed too. The flat learner "reaches" the hierarchy's succes
 curve point whose 20-attempt rate is at least the hierarchy's and whose 100 test attempts confirm
 it. Learning-curve evaluations are not counted as env steps (the hierarchy's are not either).
 
-The aim (issue 6): the hierarchy needs at least 5x fewer env steps. Run it (about 10 minutes: 614 s
+The aim: the hierarchy needs at least 5x fewer env steps. Run it (about 10 minutes: 614 s
 on a shared 2-core machine; ``--quick`` is a smoke test of a minute or two)::
 
     .venv/bin/python bench/flat_baseline.py [--from-run RUN] [--quick]
@@ -46,7 +46,6 @@ on a shared 2-core machine; ``--quick`` is a smoke test of a minute or two)::
 from __future__ import annotations
 
 import argparse
-import copy
 import dataclasses
 import json
 import math
@@ -60,16 +59,16 @@ import torch
 from gymnasium import spaces
 
 from demonstrators import record
-from learner.discovery import DiscoveryConfig, discover
-from learner.feature_noise import CameraNoise
-from learner.hierarchy import Hierarchy, HierarchyConfig, OptionsTask
-from learner.loop import CANDIDATES, with_observed_starts
-from learner.modules import DQNConfig, DQNLearner, train_module
-from learner.outcome import infer_result
-from learner.primitives import DECISION_REPEAT, PRIMITIVE_NAMES
-from learner.repertoire import Repertoire
-from learner.spec import ModuleSpec
-from learner.watcher import WatchConfig, watch_set
+from learner import seeds
+from learner.act import Hierarchy, HierarchyConfig, OptionsTask, train_module
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
+from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES
+from learner.act.repertoire import Repertoire
+from learner.discover import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
+from learner.discover.outcome import infer_result
+from learner.discover.spec import ModuleSpec
+from learner.observe.feature_noise import CameraNoise
+from learner.observe.watcher import WatchConfig, watch_set
 from msl_env import SoccerConfig, observation_layout
 
 WATCH = WatchConfig()
@@ -220,7 +219,7 @@ def train_flat(
         auto_register_policy_transforms=False,  # as `train_module` runs it (no InitTracker)
     )
     evaluator = Hierarchy(make_task(), network)  # greedy attempts on a task of its own
-    curve, best, reached = [], None, None
+    curve, best, reached = [], BestWeights(), None
     frames = updates = 0
     next_point = budget / curve_points
     for batch in collector:
@@ -232,7 +231,8 @@ def train_flat(
             learner.gradient_steps(buffer, dqn)
             updates += dqn.updates_per_batch
         if gym_env.env_steps >= next_point or gym_env.env_steps >= budget:
-            point = evaluator.evaluate(curve_episodes, seed=90_000 + len(curve) * 1_000)
+            curve_seed = seeds.HIERARCHY_CURVE + len(curve) * 1_000
+            point = evaluator.evaluate(curve_episodes, seed=curve_seed)
             entry = {"env_steps": gym_env.env_steps, "decisions": frames, **point}
             if reached is None and point["success_rate"] >= hierarchy_rate:
                 confirm = evaluator.evaluate(*test)
@@ -246,14 +246,13 @@ def train_flat(
                 f"eps {greedy.eps.item():.2f}",
                 flush=True,
             )
-            if best is None or point["success_rate"] >= best[0]:
-                best = (point["success_rate"], copy.deepcopy(network.state_dict()))
+            best.offer(point["success_rate"], network)
             next_point += budget / curve_points
         if gym_env.env_steps >= budget:
             break
     collector.shutdown()
     used = gym_env.env_steps
-    network.load_state_dict(best[1])
+    best.restore(network)
     return {
         "env_steps": used,
         "decisions": frames,
@@ -268,7 +267,7 @@ def train_flat(
 def train_hierarchy(
     episodes: int, dqn: DQNConfig, hierarchy: HierarchyConfig, test: tuple[int, int]
 ) -> dict:
-    """The pass acquired as in ``tests/test_acceptance.py``; its test and env steps."""
+    """The pass acquired as in ``tests/acceptance/test_learning.py``; its test and env steps."""
     data = record("pass", episodes, seed=0)
     traces = watch_set([ep.observations for ep in data.episodes()], WATCH, CameraNoise())
     specs = with_observed_starts(
@@ -304,7 +303,8 @@ def from_run(root: Path) -> tuple[dict, tuple[int, int]]:
     summary = json.loads((root / "summary.json").read_text())["behaviors"]["pass"]
     result = ModuleSpec.from_json((root / "specs" / "result_pass.json").read_text())
     hierarchy = json.loads((root / "hierarchy" / "pass.json").read_text())
-    test = (summary["hierarchy"]["episodes"], 40_000 + config["seed"] + 1000 * index)
+    behavior_seed = config["seed"] + seeds.BEHAVIOR_STRIDE * index
+    test = (summary["hierarchy"]["episodes"], seeds.HIERARCHY_EVALUATION + behavior_seed)
     return {
         "modules": summary["discovery"]["new"],
         "module_env_steps": summary["training_env_steps"] - hierarchy["stats"]["env_steps"],

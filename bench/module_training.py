@@ -1,12 +1,12 @@
-"""Cost of learning a behaviour module by DQN (issue 5): env steps, wall time, where time goes.
+"""Cost of learning a behaviour module by DQN: env steps, wall time, where time goes.
 
 The modules are those the loop discovers in 41 recorded passes, seed 0: ``record("pass", 41,
-seed=0)``, `learner.watcher.watch_set` (default `WatchConfig`, `CameraNoise`) and
-`learner.discovery.discover` with an empty repertoire over the loop's ``CANDIDATES``, each spec
-then given the starts of its observed segments (``provenance["starts"]``,
-`learner.loop.with_observed_starts`) as the loop does; without them ``observed_share`` has no
-effect.
-Module ``k`` of the discovery is trained with ``seed=k`` (as the loop and the acceptance tests).
+seed=0)``, `learner.observe.watcher.watch_set` (default `WatchConfig`, `CameraNoise`) and
+`learner.discover.selection.discover` with an empty repertoire over the loop's ``CANDIDATES``, each
+spec then given the starts of its observed segments (``provenance["starts"]``,
+`learner.discover.with_observed_starts`) as the loop does; without them ``observed_share`` has no
+effect. Module ``k`` of the discovery is trained with ``seed=k`` (as the loop and the acceptance
+tests).
 
 1. Every pass module trained once with the default `DQNConfig()` and `PracticeConfig()`: env
    steps (decisions x `DECISION_REPEAT`) and wall time until the learning curve
@@ -49,17 +49,17 @@ from collections import defaultdict
 import numpy as np
 import torch
 
-import learner.modules
+import learner.act.modules
 from demonstrators import record
-from learner.discovery import DiscoveryConfig, discover
-from learner.feature_noise import CameraNoise
-from learner.loop import CANDIDATES, RunConfig, with_observed_starts
-from learner.modules import DQNConfig, evaluate, train_module
-from learner.practice import PracticeConfig, PracticeEnv
-from learner.primitives import DECISION_REPEAT
+from learner.act import DQNConfig, evaluate, train_module
+from learner.act.practice import PracticeConfig, PracticeEnv
+from learner.act.primitives import DECISION_REPEAT
+from learner.discover import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
+from learner.discover.spec import ModuleSpec
+from learner.observe.feature_noise import CameraNoise
+from learner.observe.watcher import WatchConfig, watch_set
 from learner.report.table_one import matches
-from learner.spec import ModuleSpec
-from learner.watcher import WatchConfig, watch_set
+from learner.run import RunConfig
 
 TARGET = 0.9
 UPDATE_PATH = ("sample", "loss", "zero_grad", "backward", "clip", "optimiser", "target")
@@ -133,7 +133,7 @@ class Timers:
             self.curve_rates.append(out["success_rate"])
             return out
 
-        learner.modules.evaluate = timed_evaluate
+        learner.act.modules.evaluate = timed_evaluate
 
 
 TIMERS = Timers()

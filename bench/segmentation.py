@@ -1,12 +1,13 @@
 """Segmentation quality and cost: our remarkable points against `ruptures`, in one run.
 
-Both segment the same demonstrations, ``record(behavior, 41, seed=0)`` for passes and shots,
-scored against the passer's true phase boundaries within 0.5 s (control samples, read from the
-recording's ``dt``), boundaries closer than that merged (`learner.segmentation.true_boundaries`).
+Both segment the same demonstrations, ``record(behavior, 41, seed=0)`` for passes and shots, scored
+against the passer's true phase boundaries within 0.5 s (control samples, read from the recording's
+``dt``), boundaries closer than that merged (`learner.discover.segmentation.true_boundaries`).
 
-- ours: `learner.watcher.watch_set` (features, their noise, attention; the camera model from the
-  default `msl_env.SensorConfig`) and `learner.segmentation.remarkable_points` with an empty
-  repertoire, exactly as the headline test in ``tests/test_segmentation.py``. Timed: both steps.
+- ours: `learner.observe.watcher.watch_set` (features, their noise, attention; the camera model
+  from the default `msl_env.SensorConfig`) and `learner.discover.segmentation.remarkable_points`
+  with an empty repertoire, exactly as the headline test in
+  ``tests/learner/discover/test_segmentation.py``. Timed: both steps.
 - ruptures: ``Pelt`` (jump 1 and 5) and ``Binseg`` (jump 1 and 5), costs ``l2`` (piecewise
   constant) and ``clinear`` (continuous piecewise linear: the signal alone, no time column),
   ``min_size`` one attention window, on the same traces' demonstrator-centric features
@@ -24,12 +25,12 @@ optimum lies inside the grid; ``l2``'s at its lower edge, where the segmentation
 ``min_size`` (penalties 0.01-0.3 raise its F1 by less than 0.01, on seed 0).
 
 F1 two ways, both from counts summed over all episodes (micro-averaged): our
-`learner.segmentation.score` (a match within the margin inclusive, one-to-one, nearest first);
-``ruptures.metrics.precision_recall`` (strictly inside the margin, greedy in list order; its
-true positives per episode are recovered as precision x predicted breakpoints). Times are the
-best of ``--repeat`` runs (the machine may be shared); the ratio is a method's time over ours.
+`learner.discover.segmentation.score` (a match within the margin inclusive, one-to-one, nearest
+first); ``ruptures.metrics.precision_recall`` (strictly inside the margin, greedy in list order; its
+true positives per episode are recovered as precision x predicted breakpoints). Times are the best
+of ``--repeat`` runs (the machine may be shared); the ratio is a method's time over ours.
 
-The aim (issue): our F1 at least ruptures' best, at a tenth of its time. Run it (about two
+The aim: our F1 at least ruptures' best, at a tenth of its time. Run it (about two
 minutes)::
 
     .venv/bin/python bench/segmentation.py [--episodes 41 --seed 0 --repeat 3]
@@ -48,10 +49,15 @@ from ruptures.metrics import precision_recall
 from timing import best_of
 
 from demonstrators import record
-from learner.feature_noise import CameraNoise
-from learner.features import angular_mask, demonstrator_features
-from learner.segmentation import SegmentationScore, remarkable_points, score, true_boundaries
-from learner.watcher import EpisodeTrace, WatchConfig, watch_set
+from learner.discover.segmentation import (
+    SegmentationScore,
+    remarkable_points,
+    score,
+    true_boundaries,
+)
+from learner.observe.feature_noise import CameraNoise
+from learner.observe.features import angular_mask, demonstrator_features
+from learner.observe.watcher import EpisodeTrace, WatchConfig, watch_set
 from msl_env import SensorConfig
 
 MARGIN_SECONDS = 0.5

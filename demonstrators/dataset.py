@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
 import zipfile
 import zlib
 from dataclasses import dataclass
@@ -26,6 +25,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from msl_env.files import atomic_open
 
 FORMAT = "msl-demonstrations"
 FORMAT_VERSION = 1
@@ -137,19 +138,12 @@ class DemonstrationSet:
     def save(self, path: str | os.PathLike) -> Path:
         """Write atomically to `path` (a `.npz`); returns the path."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         meta = json.dumps({"format": FORMAT, "format_version": FORMAT_VERSION, **self.metadata})
         arrays = {name: getattr(self, name) for name in _ARRAYS}
         arrays.update({f"phases.{a}": c for a, c in self.phases.items()})
         arrays["metadata"] = np.frombuffer(meta.encode("utf-8"), dtype=np.uint8)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-        try:
-            with open(tmp, "xb") as fh:  # not mkstemp: it would make the file owner-only
-                np.savez_compressed(fh, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        with atomic_open(path) as fh:
+            np.savez_compressed(fh, **arrays)
         return path
 
     @classmethod

@@ -65,33 +65,9 @@ def record(
     seeds = np.random.SeedSequence(seed).spawn(episodes)
     env_seeds = np.array([s.generate_state(1, np.uint32)[0] for s in seeds], dtype=np.int64)
     policy_seeds = np.array([s.generate_state(2, np.uint32)[1] for s in seeds], dtype=np.int64)
-    obs_rows, state_rows, event_rows = [], [], []
-    phase_rows: dict[str, list[int]] = {a: [] for a in AGENTS}
-    starts, success = [0], []
+    rows = _Rows(phase_names)
     for i in range(episodes):
-        obs, _ = env.reset(seed=int(env_seeds[i]))
-        for k, agent in enumerate(AGENTS):
-            policies[agent].reset(seed=int(policy_seeds[i]) + k)
-        events = np.zeros(len(EVENT_NAMES), dtype=bool)
-        last_phase = {}
-        done = False
-        while True:
-            obs_rows.append(obs["observer"])
-            state_rows.append(env.state())
-            event_rows.append(events)
-            if done:
-                for agent in AGENTS:
-                    phase_rows[agent].append(last_phase[agent])
-                break
-            actions = {a: policies[a].act(obs[a]) for a in env.agents}
-            for agent in AGENTS:
-                last_phase[agent] = _phase_index(policies[agent], phase_names[agent])
-                phase_rows[agent].append(last_phase[agent])
-            obs, _, _terminations, _truncations, infos = env.step(actions)
-            events = np.array([infos["observer"][e] for e in EVENT_NAMES], dtype=bool)
-            done = not env.agents
-        success.append(bool(events[EVENT_NAMES.index("success")]))
-        starts.append(len(obs_rows))
+        rows.play(env, policies, int(env_seeds[i]), int(policy_seeds[i]))
         if on_episode is not None:
             on_episode(i)
     env.close()
@@ -108,17 +84,62 @@ def record(
         "env_config": env.config.to_dict(),
         "dt": env.config.dt,
     }
-    return DemonstrationSet(
-        observations=np.asarray(obs_rows, dtype=np.float32),
-        states=np.asarray(state_rows, dtype=np.float32),
-        phases={a: np.asarray(r, dtype=np.int16) for a, r in phase_rows.items()},
-        events=np.asarray(event_rows, dtype=bool),
-        starts=np.asarray(starts, dtype=np.int64),
-        env_seeds=env_seeds,
-        policy_seeds=policy_seeds,
-        success=np.asarray(success, dtype=bool),
-        metadata=metadata,
-    )
+    return rows.dataset(env_seeds, policy_seeds, metadata)
+
+
+class _Rows:
+    """The samples of every recorded episode, appended as they are played."""
+
+    def __init__(self, phase_names: dict[str, list[str]]):
+        self.phase_names = phase_names
+        self.observations: list[np.ndarray] = []
+        self.states: list[np.ndarray] = []
+        self.events: list[np.ndarray] = []
+        self.phases: dict[str, list[int]] = {a: [] for a in AGENTS}
+        self.starts, self.success = [0], []
+
+    def play(self, env, policies: dict[str, Policy], env_seed: int, policy_seed: int) -> None:
+        """One episode: sample t is the observation, state and phases from which step t acts
+        (its events are those of the step that led to it); the last sample repeats the final
+        phase."""
+        obs, _ = env.reset(seed=env_seed)
+        for k, agent in enumerate(AGENTS):
+            policies[agent].reset(seed=policy_seed + k)
+        events = np.zeros(len(EVENT_NAMES), dtype=bool)
+        last_phase = {}
+        done = False
+        while True:
+            self.observations.append(obs["observer"])
+            self.states.append(env.state())
+            self.events.append(events)
+            if done:
+                for agent in AGENTS:
+                    self.phases[agent].append(last_phase[agent])
+                break
+            actions = {a: policies[a].act(obs[a]) for a in env.agents}
+            for agent in AGENTS:
+                last_phase[agent] = _phase_index(policies[agent], self.phase_names[agent])
+                self.phases[agent].append(last_phase[agent])
+            obs, _, _terminations, _truncations, infos = env.step(actions)
+            events = np.array([infos["observer"][e] for e in EVENT_NAMES], dtype=bool)
+            done = not env.agents
+        self.success.append(bool(events[EVENT_NAMES.index("success")]))
+        self.starts.append(len(self.observations))
+
+    def dataset(
+        self, env_seeds: np.ndarray, policy_seeds: np.ndarray, metadata: dict
+    ) -> DemonstrationSet:
+        return DemonstrationSet(
+            observations=np.asarray(self.observations, dtype=np.float32),
+            states=np.asarray(self.states, dtype=np.float32),
+            phases={a: np.asarray(r, dtype=np.int16) for a, r in self.phases.items()},
+            events=np.asarray(self.events, dtype=bool),
+            starts=np.asarray(self.starts, dtype=np.int64),
+            env_seeds=env_seeds,
+            policy_seeds=policy_seeds,
+            success=np.asarray(self.success, dtype=bool),
+            metadata=metadata,
+        )
 
 
 def _phase_index(policy: Policy, names: list[str]) -> int:

@@ -13,6 +13,8 @@ from dataclasses import asdict, dataclass, fields
 from dataclasses import field as dc_field
 from typing import Any
 
+from msl_env.settings import from_dict
+
 
 def _check_positive(owner: object, *names: str) -> None:
     for name in names:
@@ -221,17 +223,4 @@ class SoccerConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SoccerConfig:
         """Rebuild a configuration saved with `to_dict` (unknown keys raise ValueError)."""
-        parts = {
-            "field": FieldConfig,
-            "robot": RobotConfig,
-            "ball": BallConfig,
-            "sensor": SensorConfig,
-        }
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown SoccerConfig keys: {sorted(unknown)}")
-        kwargs = {}
-        for key, value in data.items():
-            kwargs[key] = parts[key](**value) if key in parts else value
-        return cls(**kwargs)
+        return from_dict(cls, data)

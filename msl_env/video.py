@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import secrets
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from PIL import Image
 
 from msl_env.config import SoccerConfig
 from msl_env.events import EVENT_NAMES
+from msl_env.files import atomic_open
 from msl_env.render import FieldRenderer
 
 MAX_FPS = 50.0
@@ -74,23 +74,15 @@ def save_gif(
     first = next(images, None)
     if first is None:
         raise ValueError(f"no frames to write to {path}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # a fresh name opened with "x" (not mkstemp, whose files are private): the umask applies
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp, "xb") as fh:
-            first.save(
-                fh,
-                format="GIF",
-                save_all=True,
-                append_images=images,
-                duration=10 * max(1, round(100 / fps)),
-                loop=0,
-            )
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_open(path) as fh:
+        first.save(
+            fh,
+            format="GIF",
+            save_all=True,
+            append_images=images,
+            duration=10 * max(1, round(100 / fps)),
+            loop=0,
+        )
     return path
 
 

@@ -52,8 +52,8 @@ def watched():
     from functools import cache
 
     from demonstrators import record
-    from learner.feature_noise import CameraNoise
-    from learner.watcher import WatchConfig, watch_set
+    from learner.observe.feature_noise import CameraNoise
+    from learner.observe.watcher import WatchConfig, watch_set
 
     @cache
     def watch(behavior: str, seed: int):

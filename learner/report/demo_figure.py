@@ -1,7 +1,7 @@
 """The sensor values of one observed demonstration, in the style of the paper's Fig. 3(b).
 
 Three demonstrator-centric variables of the passer, computed by
-`learner.features.demonstrator_features` from the *observer's* observations, never the true
+`learner.observe.features.demonstrator_features` from the *observer's* observations, never the true
 state: the figure shows what the learner has to work with, noise and occlusions included. Each is
 normalised to [0, 1] over the episode, as the paper does, and drawn against control steps; the
 true phase boundaries (the passer's own labels) are labelled vertical lines, so one sees whether
@@ -13,7 +13,6 @@ object was not seen are gaps. Drawn with matplotlib's Agg canvas, no pyplot and 
 from __future__ import annotations
 
 import os
-import secrets
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +20,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from demonstrators.dataset import DemonstrationSet
-from learner.features import ANGULAR, Geometry, demonstrator_features, feature_index
+from learner.observe.features import ANGULAR, Geometry, demonstrator_features, feature_index
 from msl_env import SoccerConfig
+from msl_env.files import atomic_open
 
 VARIABLES: dict[str, tuple[str, ...]] = {
     "pass": ("ball_receiver_distance", "ball_receiver_angle", "ball_distance"),
@@ -101,14 +101,6 @@ def plot_demo(dataset: DemonstrationSet, episode: int, path: str | os.PathLike) 
         pad=46,
     )
     ax.legend(loc="center left", fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # a fresh name opened with "x" (not mkstemp, whose files are private): the umask applies
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp, "xb") as fh:
-            fig.savefig(fh, format=fmt, dpi=120)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_open(path) as fh:
+        fig.savefig(fh, format=fmt, dpi=120)
     return path

@@ -5,23 +5,18 @@ trial counts, and links to the GIFs."""
 from __future__ import annotations
 
 import html
-import json
 from pathlib import Path
 
 import numpy as np
 
 from demonstrators import DemonstrationSet
-from learner.primitives import DECISION_REPEAT
-from learner.repertoire import Repertoire, atomic_write_text
+from learner.act.primitives import DECISION_REPEAT
+from learner.discover.spec import ModuleSpec
 from learner.report.demo_figure import plot_demo
 from learner.report.figures import attention_figure, information_figure, learning_curves
 from learner.report.table_one import PAPER_TABLE_I, describe, matches
-from learner.spec import ModuleSpec
-
-
-def _read(root: Path, *parts: str):
-    path = root.joinpath(*parts)
-    return json.loads(path.read_text()) if path.exists() else None
+from learner.run.storage import RunFolder
+from msl_env.files import atomic_write_text
 
 
 def _goals(spec: ModuleSpec) -> str:
@@ -57,14 +52,14 @@ def _table_one(specs: list[ModuleSpec]) -> list[str]:
     return lines
 
 
-def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[str]:
+def _figures(folder: RunFolder, behavior: str, disc: dict, threshold: float) -> list[str]:
     """Fig. 3(b) (the observed sensor values of episode 0), Figs. 4(a)/7(a) (attention over it)
     and 4(b)/7(b) (information)."""
-    figures, lines = root / "figures", []
-    demos, watched = root / "demos" / f"{behavior}.npz", root / "watch" / f"{behavior}.npz"
+    root, lines = folder.root, []
+    demos, watched = folder.demos(behavior), folder.watched(behavior)
     dataset = DemonstrationSet.load(demos) if demos.exists() else None
     if dataset is not None:
-        fig = plot_demo(dataset, 0, figures / f"sensors_{behavior}.png")
+        fig = plot_demo(dataset, 0, folder.figure(f"sensors_{behavior}"))
         lines += [f"![sensor values]({fig.relative_to(root)})", ""]
     if dataset is not None and watched.exists():
         labels = dataset.phase_labels("passer", 0)
@@ -73,7 +68,7 @@ def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[st
             A, A_hat = w["A_0"], w["A_hat_0"]
         title = f"{behavior}: degree of attention, episode 0"
         fig = attention_figure(
-            A, A_hat, threshold, boundaries, title, figures / f"attention_{behavior}.png"
+            A, A_hat, threshold, boundaries, title, folder.figure(f"attention_{behavior}")
         )
         lines += [f"![attention]({fig.relative_to(root)})", ""]
     single = disc["rounds"][0].get("single", {}) if disc["rounds"] else {}
@@ -83,7 +78,7 @@ def _figures(root: Path, behavior: str, disc: dict, threshold: float) -> list[st
         if r["chosen"]
     ]
     fig = information_figure(
-        single, chosen, f"{behavior}: information", figures / f"information_{behavior}.png"
+        single, chosen, f"{behavior}: information", folder.figure(f"information_{behavior}")
     )
     return [*lines, f"![information]({fig.relative_to(root)})", ""]
 
@@ -93,9 +88,9 @@ def _row(name: str, evaluation: dict) -> str:
     return f"| {name} | {ev['successes']} | {ev['episodes']} | {ev['success_rate']:.2f} |"
 
 
-def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[str]:
+def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -> list[str]:
     lines = [f"## {behavior}", ""]
-    disc = _read(root, "discovery", f"{behavior}.json")
+    disc = folder.read_json_if_any("discovery", f"{behavior}.json")
     if disc:
         seg, result = disc.get("segmentation"), ModuleSpec.from_dict(disc["result"])
         lines += [
@@ -113,20 +108,20 @@ def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[
                 f"({seg['boundaries']} boundaries).",
                 "",
             ]
-        lines += _figures(root, behavior, disc, threshold)
+        lines += _figures(folder, behavior, disc, threshold)
     lines += ["| learner | successes | trials | rate |", "|---|---|---|---|"]
     curves, returns = {}, {}
     for name, ev in entry.get("modules", {}).items():
         lines.append(_row(f"module {name} (random starts)", ev))
-        points = _read(root, "training", f"{name}.json")["stats"]["curve"]
+        points = folder.training(name)["stats"]["curve"]
         curves[name] = [(DECISION_REPEAT * p["frames"], p["success_rate"]) for p in points]
         returns[name] = [(DECISION_REPEAT * p["frames"], p["mean_return"]) for p in points]
     h = entry.get("hierarchy")
     if h:
         lines.append(_row(f"integrated {behavior} (env success)", h))
-        hier = _read(root, "hierarchy", f"{behavior}.json")
         curves[f"hierarchy {behavior}"] = [
-            (p["env_steps"], p["success_rate"]) for p in hier["stats"]["curve"]
+            (p["env_steps"], p["success_rate"])
+            for p in folder.hierarchy(behavior)["stats"]["curve"]
         ]
     lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
     fig = learning_curves(
@@ -134,25 +129,22 @@ def _behavior(root: Path, behavior: str, entry: dict, threshold: float) -> list[
         returns,
         "env steps",
         f"{behavior}: learning curves",
-        root / "figures" / f"curves_{behavior}.png",
+        folder.figure(f"curves_{behavior}"),
     )
-    lines += [f"![curves]({fig.relative_to(root)})", ""]
-    media = root / "media"
-    for gif in sorted(media.glob("*.gif")) if media.exists() else []:
-        if gif.stem == behavior or gif.stem in (disc or {}).get("new", []):
-            lines += [f"![{gif.stem}]({gif.relative_to(root)})", ""]
+    lines += [f"![curves]({fig.relative_to(folder.root)})", ""]
+    for name in [*(disc or {}).get("new", []), behavior]:
+        gif = folder.root / "media" / f"{name}.gif"
+        if gif.exists():
+            lines += [f"![{name}]({gif.relative_to(folder.root)})", ""]
     return lines
 
 
 def write_report(root: str | Path) -> Path:
     """Assemble the report of the run in `root` from its saved artefacts."""
-    root = Path(root)
-    (root / "figures").mkdir(exist_ok=True)
-    config = _read(root, "config.json") or {}
-    summary = _read(root, "summary.json") or {"behaviors": {}}
-    repertoire = Repertoire(root / "repertoire")
-    names = [n for n in repertoire.names() if repertoire.network_info(n).get("kind") == "mlp"]
-    specs = [repertoire.spec(n) for n in names]
+    folder = RunFolder(root)
+    config = folder.read_json_if_any("config.json") or {}
+    summary = folder.read_json_if_any("summary.json") or {"behaviors": {}}
+    specs = [folder.repertoire.spec(n) for n in folder.repertoire.module_names()]
     threshold = config.get("watch", {}).get("threshold", 0.2)
     lines = [
         "# Learning soccer behaviours by watching: run report",
@@ -167,11 +159,11 @@ def write_report(root: str | Path) -> Path:
         "",
     ]
     for behavior, entry in summary["behaviors"].items():
-        lines += _behavior(root, behavior, entry, threshold)
+        lines += _behavior(folder, behavior, entry, threshold)
     text = "\n".join(lines) + "\n"
-    atomic_write_text(root / "report.md", text)
-    atomic_write_text(root / "report.html", _html(text))
-    return root / "report.md"
+    atomic_write_text(folder.path("report.md"), text)
+    atomic_write_text(folder.path("report.html"), _html(text))
+    return folder.root / "report.md"
 
 
 def _html(markdown: str) -> str:

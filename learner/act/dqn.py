@@ -1,0 +1,155 @@
+"""The one DQN learner of the package: torchrl's pieces for a Q-network, and the best weights.
+
+`DQNLearner` holds what a double-DQN learner needs (a `QValueActor`, `EGreedyModule`
+exploration, `DQNLoss` with a TD(0) estimator, a `SoftUpdate` target network and Adam), built
+as `DQNConfig` says; module training (`learner.act.modules`) and the flat baseline
+(`bench/flat_baseline.py`) use it. The options hierarchy (`learner.act.hierarchy`) still builds
+its own copy of these pieces (MSE loss, no gradient clipping, its own schedule).
+
+`BestWeights` keeps the weights of the best learning-curve evaluation: DQN's greedy success
+swings from one evaluation to the next (docs/method.md, section 7), so a learner keeps its best
+evaluated weights rather than its last.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+from tensordict.nn import TensorDictSequential
+
+
+@dataclass(frozen=True)
+class DQNConfig:
+    """Hyperparameters of a module's value learner."""
+
+    frames: int = 40_000
+    """Decisions of practice (each two control steps) in the training budget."""
+    hidden: tuple[int, ...] = (64, 64)
+    """Hidden layer widths of the Q-network."""
+    lr: float = 3e-4
+    """Adam learning rate."""
+    batch_size: int = 128
+    """Transitions per gradient update."""
+    buffer_size: int = 50_000
+    """Replay buffer capacity (transitions)."""
+    frames_per_batch: int = 64
+    """Decisions the collector gathers between rounds of updates."""
+    updates_per_batch: int = 16
+    """Gradient updates per collected batch (0.25 updates per decision)."""
+    init_random_frames: int = 1_000
+    """Uniformly random decisions before learning starts."""
+    eps_start: float = 1.0
+    """Initial exploration rate."""
+    eps_end: float = 0.05
+    """Final exploration rate."""
+    eps_fraction: float = 0.6
+    """Share of the budget over which exploration anneals linearly."""
+    tau: float = 0.01
+    """Soft target-network update rate per gradient step."""
+    loss_function: str = "smooth_l1"
+    """TD-error loss of `DQNLoss` ("l2", "l1" or "smooth_l1": Huber, bounded gradients for the
+    +-1 ends of an attempt)."""
+    grad_clip: float = 10.0
+    """Maximum gradient norm per update."""
+    checkpoint_every: int = 4_096
+    """Frames between checkpoints (when a checkpoint path is given)."""
+    eval_every: int = 2_048
+    """Frames between learning-curve evaluations."""
+    eval_episodes: int = 30
+    """Greedy episodes per learning-curve point (the same seeded starts at every point)."""
+
+    def __post_init__(self) -> None:
+        if self.frames < self.frames_per_batch or self.frames_per_batch < 1:
+            raise ValueError(
+                f"frames ({self.frames}) must be >= frames_per_batch ({self.frames_per_batch}) >= 1"
+            )
+
+
+@dataclass
+class DQNLearner:
+    """torchrl's pieces of one double-DQN learner over a Q-network, as `DQNConfig` sets them:
+    a `QValueActor`, `EGreedyModule` exploration (the collector's policy is both), `DQNLoss`
+    with a TD(0) estimator, a `SoftUpdate` target and Adam."""
+
+    actor: Any
+    greedy: Any
+    policy: Any
+    loss: Any
+    updater: Any
+    optimiser: torch.optim.Optimizer
+
+    @classmethod
+    def build(
+        cls,
+        network: torch.nn.Module,
+        action_spec,
+        config: DQNConfig,
+        gamma: float,
+        anneal_steps: int,
+        action_mask_key: str | None = None,
+    ) -> DQNLearner:
+        """`anneal_steps`: frames over which exploration falls from `eps_start` to `eps_end`;
+        `action_mask_key`: where the actions' availability is read, if anywhere."""
+        from torchrl.modules import EGreedyModule, QValueActor
+        from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
+
+        actor = QValueActor(
+            network, in_keys=["observation"], spec=action_spec, action_mask_key=action_mask_key
+        )
+        greedy = EGreedyModule(
+            action_spec,
+            eps_init=config.eps_start,
+            eps_end=config.eps_end,
+            annealing_num_steps=anneal_steps,
+            action_mask_key=action_mask_key,
+        )
+        loss = DQNLoss(
+            actor,
+            action_space=action_spec,
+            loss_function=config.loss_function,
+            delay_value=True,
+            double_dqn=True,
+        )
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
+        updater = SoftUpdate(loss, tau=config.tau)
+        optimiser = torch.optim.Adam(loss.parameters(), lr=config.lr)
+        return cls(actor, greedy, TensorDictSequential(actor, greedy), loss, updater, optimiser)
+
+    def gradient_steps(self, buffer, config: DQNConfig) -> None:
+        """`config.updates_per_batch` updates on replayed batches, each followed by the soft
+        target update."""
+        for _ in range(config.updates_per_batch):
+            losses = self.loss(buffer.sample())
+            self.optimiser.zero_grad()
+            losses["loss"].backward()
+            torch.nn.utils.clip_grad_norm_(self.loss.parameters(), config.grad_clip)
+            self.optimiser.step()
+            self.updater.step()
+
+
+class BestWeights:
+    """The network weights of the best learning-curve point so far (ties go to the later)."""
+
+    def __init__(self, rate: float | None = None, weights: dict | None = None):
+        self.rate, self.weights = rate, weights
+
+    def offer(self, rate: float, network: torch.nn.Module) -> None:
+        """Keep `network`'s weights if `rate` is at least the best so far."""
+        if self.rate is None or rate >= self.rate:
+            self.rate, self.weights = rate, copy.deepcopy(network.state_dict())
+
+    def restore(self, network: torch.nn.Module) -> None:
+        """Load the kept weights into `network` (nothing kept: nothing changes)."""
+        if self.weights is not None:
+            network.load_state_dict(self.weights)
+
+    def state_dict(self) -> dict[str, Any]:
+        """For a checkpoint: empty when nothing was kept."""
+        return {} if self.rate is None else {"rate": self.rate, "weights": self.weights}
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any] | None) -> BestWeights:
+        return cls(state["rate"], state["weights"]) if state else cls()

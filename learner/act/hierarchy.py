@@ -1,0 +1,266 @@
+"""The options hierarchy: a higher-level value learner sequencing the modules and the kick.
+
+The higher level chooses among the options of `learner.act.options.OptionsTask` (every module
+of the repertoire and the kicks) with a torchrl DQN (`DQNLoss`, double DQN, soft target
+updates, a replay buffer) over the SMDP: an option that ran k decisions returns the discounted
+sum of its rewards and bootstraps with gamma^k (torchrl's TD(0) estimator reads
+``steps_to_next_obs``), and the initiation sets are torchrl's action masks. As for modules, the
+weights kept are those of the best learning-curve evaluation (every `eval_every` attempts and
+after the last; each point on seeds of its own, ties to the later).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import torch
+
+from learner import seeds
+from learner.act.dqn import BestWeights
+from learner.act.modules import BehaviorModule
+from learner.act.options import HierarchyConfig, OptionsTask
+from learner.discover.spec import ModuleSpec
+from msl_env import SoccerConfig
+
+
+@dataclass
+class HierarchyStats:
+    episodes: int = 0
+    env_steps: int = 0
+    updates: int = 0
+    curve: list[dict] = field(default_factory=list)
+
+
+class Hierarchy:
+    """The higher-level Q-network over options, with its training and evaluation."""
+
+    def __init__(self, task: OptionsTask, network: torch.nn.Module | None = None):
+        from torchrl.modules import MLP
+
+        self.task = task
+        self.network = network or MLP(
+            in_features=task.state_size(),
+            out_features=task.n_options,
+            num_cells=list(task.config.hidden),
+        )
+        self.stats = HierarchyStats()
+
+    def choose(self, state: np.ndarray, available: np.ndarray | None = None) -> int:
+        """The greedy option among the available ones (default: the task's current mask)."""
+        mask = self.task.available() if available is None else available
+        with torch.no_grad():
+            q = self.network(torch.from_numpy(state[None]))[0].numpy()
+        return int(np.argmax(np.where(mask, q, -np.inf)))
+
+    def evaluate(self, episodes: int = 100, seed: int = 20_000) -> dict:
+        """Greedy attempts: the env's true success and the inferred result, with trial counts."""
+        task = self.task
+        true_success = reached = 0
+        for k in range(episodes):
+            state, done = task.reset(seed + k), False
+            while not done:
+                state, _, terminated, truncated, _ = task.step(self.choose(state))
+                done = terminated or truncated
+            true_success += int(task.success)
+            reached += int(task.reached)
+        return {
+            "episodes": episodes,
+            "successes": true_success,
+            "success_rate": true_success / episodes,
+            "result_reached": reached,
+        }
+
+    def train(
+        self, seed: int = 0, on_episode=None, eval_every: int = 100, eval_episodes: int = 20
+    ) -> HierarchyStats:
+        """`config.episodes` epsilon-greedy attempts, each followed by `updates_per_episode`
+        gradient steps; a learning-curve point every `eval_every` attempts and after the last,
+        whose best weights are kept."""
+        from torchrl.data import LazyTensorStorage, ReplayBuffer
+
+        c = self.task.config
+        torch.manual_seed(seed)
+        rng = np.random.default_rng(seed)
+        learner = _OptionLearner(self.network, self.task.n_options, c)
+        buffer = ReplayBuffer(storage=LazyTensorStorage(20_000), batch_size=c.batch_size)
+        anneal = max(1, int(c.eps_fraction * c.episodes))
+        best = BestWeights()
+        for episode in range(c.episodes):
+            eps = c.eps_start + (c.eps_end - c.eps_start) * min(1.0, episode / anneal)
+            transitions = self._attempt(rng, eps)
+            self.stats.env_steps += self.task.env_steps
+            buffer.extend(_batch(transitions))
+            if len(buffer) >= c.batch_size:
+                learner.update(buffer, c.updates_per_episode)
+                self.stats.updates += c.updates_per_episode
+            self.stats.episodes += 1
+            last = episode + 1 == c.episodes
+            if eval_every and ((episode + 1) % eval_every == 0 or last):
+                point = self.evaluate(eval_episodes, seed=seeds.HIERARCHY_CURVE + episode)
+                self.stats.curve.append(
+                    {"episodes": episode + 1, "env_steps": self.stats.env_steps, **point}
+                )
+                best.offer(point["success_rate"], self.network)
+            if on_episode is not None:
+                on_episode(episode)
+        best.restore(self.network)  # keep the best evaluated weights
+        return self.stats
+
+    def _attempt(self, rng: np.random.Generator, eps: float) -> list[OptionTransition]:
+        """One epsilon-greedy attempt from a fresh scenario start, as SMDP transitions."""
+        state, done, transitions = self.task.reset(int(rng.integers(2**31))), False, []
+        mask = self.task.available()
+        while not done:
+            explore = rng.random() < eps
+            option = int(rng.choice(np.flatnonzero(mask))) if explore else self.choose(state, mask)
+            nxt, reward, terminated, truncated, k = self.task.step(option)
+            next_mask = self.task.available()
+            transitions.append(
+                OptionTransition(
+                    state, option, reward, nxt, terminated, truncated, k, mask, next_mask
+                )
+            )
+            state, mask, done = nxt, next_mask, terminated or truncated
+        return transitions
+
+
+class _OptionLearner:
+    """The higher level's double DQN (torchrl `QValueActor` with the initiation sets as action
+    masks, `DQNLoss`, `SoftUpdate`, Adam). A second copy of what `learner.act.dqn.DQNLearner`
+    builds for the modules, differing in MSE loss and no gradient clipping; unifying them
+    changes the learned hierarchies, so it waits for its own measured change."""
+
+    def __init__(self, network: torch.nn.Module, n_options: int, config: HierarchyConfig):
+        from torchrl.data import Categorical
+        from torchrl.modules import QValueActor
+        from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
+
+        spec = Categorical(n_options)
+        actor = QValueActor(
+            network, in_keys=["observation"], spec=spec, action_mask_key="action_mask"
+        )
+        self.loss = DQNLoss(actor, action_space=spec, delay_value=True, double_dqn=True)
+        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=config.gamma)
+        self.updater = SoftUpdate(self.loss, tau=config.tau)
+        self.optimiser = torch.optim.Adam(self.loss.parameters(), lr=config.lr)
+
+    def update(self, buffer, steps: int) -> None:
+        for _ in range(steps):
+            losses = self.loss(buffer.sample())
+            self.optimiser.zero_grad()
+            losses["loss"].backward()
+            self.optimiser.step()
+            self.updater.step()
+
+
+class OptionTransition(NamedTuple):
+    """One decision of the higher level: an option ran `decisions` module decisions from
+    `observation` and returned the discounted `reward`; `mask` and `next_mask` are the
+    initiation sets then and after."""
+
+    observation: np.ndarray
+    option: int
+    reward: float
+    next_observation: np.ndarray
+    terminated: bool
+    truncated: bool
+    decisions: int
+    mask: np.ndarray
+    next_mask: np.ndarray
+
+
+def _batch(transitions: list[OptionTransition]):
+    """The SMDP transitions of one attempt as a torchrl batch (``steps_to_next_obs`` = the
+    option's decisions; the initiation sets as ``action_mask`` now and next, so targets
+    maximise over available options only)."""
+    from tensordict import TensorDict
+
+    def column(name: str) -> list:
+        return [getattr(t, name) for t in transitions]
+
+    terminated = torch.as_tensor([[v] for v in column("terminated")])
+    truncated = torch.as_tensor([[v] for v in column("truncated")])
+    return TensorDict(
+        {
+            "observation": torch.as_tensor(np.stack(column("observation"))),
+            "action": torch.as_tensor(column("option"), dtype=torch.long),
+            "action_mask": torch.as_tensor(np.stack(column("mask"))),
+            "steps_to_next_obs": torch.as_tensor([[float(k)] for k in column("decisions")]),
+            "next": {
+                "observation": torch.as_tensor(np.stack(column("next_observation"))),
+                "action_mask": torch.as_tensor(np.stack(column("next_mask"))),
+                "reward": torch.as_tensor([[r] for r in column("reward")], dtype=torch.float32),
+                "terminated": terminated,
+                "truncated": truncated,
+                "done": terminated | truncated,
+            },
+        },
+        batch_size=[len(transitions)],
+    )
+
+
+def save_hierarchy(
+    repertoire,
+    name: str,
+    hierarchy: Hierarchy,
+    result: ModuleSpec,
+    evaluation: dict,
+    partners: dict[str, str],
+) -> dict:
+    """Store `hierarchy` in `repertoire` as module `name` (its spec is the result it reproduces,
+    `partners` the policy names the other robots played); returns the stored network info."""
+    spec = dataclasses.replace(
+        result, name=name, provenance={**result.provenance, "kind": "hierarchy"}
+    )
+    info = {
+        "kind": "hierarchy",
+        "options": hierarchy.task.option_names,
+        "kick_powers": list(hierarchy.task.config.kick_powers),
+        "state_size": hierarchy.task.state_size(),
+        "hidden": list(hierarchy.task.config.hidden),
+        "scenario": hierarchy.task.scenario,
+        "partners": partners,
+    }
+    stats = {**dataclasses.asdict(hierarchy.stats), "evaluation": evaluation}
+    repertoire.save(spec, hierarchy.network, info, stats)
+    return info
+
+
+def load_hierarchy(
+    repertoire,
+    name: str,
+    modules: list[BehaviorModule],
+    config: HierarchyConfig,
+    env_config: SoccerConfig | None = None,
+    render_mode: str | None = None,
+) -> Hierarchy:
+    """Rebuild the stored hierarchy `name` over `modules` (the ones it was trained with)."""
+    from torchrl.modules import MLP
+
+    info = repertoire.network_info(name)
+    result = repertoire.spec(name)
+    by_name = {m.name: m for m in modules}
+    names = [o for o in info["options"] if not o.startswith("kick@")]
+    missing = [n for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"hierarchy {name!r} needs modules {missing}, which are not given")
+    config = dataclasses.replace(
+        config, kick_powers=tuple(info["kick_powers"]), hidden=tuple(info["hidden"])
+    )
+    task = OptionsTask(
+        [by_name[n] for n in names],
+        result,
+        info["scenario"],
+        config,
+        env_config,
+        render_mode,
+        partners=info.get("partners", {}),
+    )
+    network = MLP(
+        in_features=info["state_size"], out_features=task.n_options, num_cells=list(info["hidden"])
+    )
+    repertoire.load_weights(name, network)
+    return Hierarchy(task, network)

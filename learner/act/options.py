@@ -1,0 +1,290 @@
+"""The observer attempting a behaviour with its options: modules and kicks, over `soccer_v0`.
+
+Each learned module is an option (Sutton, Precup & Singh 1999): it can start anywhere, follows
+its greedy policy, and terminates when its goal region is reached, after `option_time_limit`
+seconds, or when its inputs become unobservable. The kick is a primitive option at each of
+`kick_powers`, available when the ball is within 0.3 m ahead: the robot lines up (stops moving
+sideways and creeps onto the ball: its kicker's own short approach), fires, and watches until
+the play ends (the environment's episode ends: ball received, in a goal or out) or `kick_wait`
+seconds pass, and the attempt then ends (a kick commits). An option that ran k decisions
+returns the discounted sum of its rewards (an SMDP step).
+
+The other robots play the parts they played in the demonstrations (`partners`: the receiver
+receives); the observer takes the demonstrator's place.
+
+An option can only be chosen in its initiation set (`OptionsTask.available`): a module not
+already at its goal, a kick with the ball just ahead.
+
+The state is what the observer knows of its own situation: every module's value (squashed by
+tanh) and goal flag, and the encoded variables of every module and of the result. The reward
+is the *observed result reproduced* (`learner.discover.outcome`): +1 when the attempt's final
+state is in the result region in the observer's own view (the result was inferred from the
+demonstrations' final states), -`step_cost` per decision. The true scenario success of the
+environment is recorded for evaluation only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from learner.act.modules import BehaviorModule
+from learner.act.practice import encode, input_size
+from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
+from learner.discover.spec import ModuleSpec
+from learner.observe.features import relational_features
+from msl_env import AGENTS, SoccerConfig, observation_layout
+from msl_env.scenarios import resolve_options
+
+
+@dataclass(frozen=True)
+class HierarchyConfig:
+    """The option set and the higher-level learner."""
+
+    kick_powers: tuple[float, ...] = (0.3, 0.4, 0.5, 0.65, 0.8, 1.0)
+    """Kick options, as fractions of the full kick speed (2.4 to 8 m/s)."""
+    option_time_limit: float = 6.0
+    """Seconds after which a module option is interrupted."""
+    episode_time_limit: float = 20.0
+    """Seconds after which an attempt is truncated."""
+    kick_wait: float = 5.0
+    """Seconds to watch the ball after a kick before the attempt ends."""
+    step_cost: float = 0.001
+    """Reward per decision (negative): 0.1 over a 10 s attempt (0.2 at the time limit), so it
+    mostly breaks ties."""
+    gamma: float = 0.995
+    """Discount per decision (0.1 s; a 20 s horizon, the attempt's time limit): with a shorter
+    horizon a 4 s turn to the goal was worth no more than kicking at once (docs/method.md)."""
+    episodes: int = 600
+    """Training attempts."""
+    hidden: tuple[int, ...] = (64, 64)
+    lr: float = 1e-3
+    batch_size: int = 64
+    updates_per_episode: int = 8
+    eps_start: float = 1.0
+    eps_end: float = 0.05
+    eps_fraction: float = 0.6
+    tau: float = 0.02
+
+
+_BALL = [
+    observation_layout("observer").index(f"ball.{k}") for k in ("distance", "bearing", "visible")
+]
+_ODOMETRY = [
+    observation_layout("observer").index(f"odometry.{k}") for k in ("vx", "vy", "turn_rate")
+]
+
+
+class OptionsTask:
+    """The observer attempting a behaviour with its options (no rendering, no gym: the higher
+    level runs few, long steps, so its collection loop is written out below)."""
+
+    def __init__(
+        self,
+        modules: list[BehaviorModule],
+        result: ModuleSpec,
+        scenario: str,
+        config: HierarchyConfig,
+        env_config: SoccerConfig | None = None,
+        render_mode: str | None = None,
+        partners: dict[str, str] | None = None,
+    ):
+        from demonstrators import make_policy
+        from msl_env import soccer_v0
+
+        self.partners = {a: make_policy(name, a) for a, name in (partners or {}).items()}
+        self.modules = modules
+        self.result = result
+        self.scenario = scenario
+        self.config = config
+        self.soccer = soccer_v0.parallel_env(
+            scenario=scenario, config=env_config, render_mode=render_mode
+        )
+        self.n_options = len(modules) + len(config.kick_powers)
+        self.decision_dt = self.soccer.config.dt * DECISION_REPEAT
+        self.frames: list[np.ndarray] = []
+        self.render_mode = render_mode
+
+    @property
+    def option_names(self) -> list[str]:
+        return [m.name for m in self.modules] + [f"kick@{p:.2f}" for p in self.config.kick_powers]
+
+    def state_size(self) -> int:
+        return (
+            2 * len(self.modules)
+            + sum(input_size(m.spec) for m in self.modules)
+            + input_size(self.result)
+        )
+
+    # ---------------------------------------------------------------------------------- state
+    def _features(self) -> np.ndarray:
+        relational = relational_features(self._obs[None], None, "receiver", agent="observer")[0]
+        return np.append(relational, np.nan)
+
+    def state(self) -> np.ndarray:
+        f = self._features()
+        parts = []
+        for m in self.modules:
+            v = m.value(f[None])[0]
+            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.in_goal(f[None])[0])]
+        parts += [x for m in self.modules for x in encode(m.spec, f[None])[0]]
+        parts += list(encode(self.result, f[None])[0])
+        return np.asarray(parts, dtype=np.float32)
+
+    # ---------------------------------------------------------------------------------- reset
+    def reset(self, seed: int) -> np.ndarray:
+        """A scenario start with the observer where the demonstrator would start; the passer is
+        absent, the `partners` play their parts (as they did in the demonstrations) and any
+        other robot stands still."""
+        rng = np.random.default_rng(seed)
+        start = resolve_options({"scenario": self.scenario}, self.scenario, self.soccer.config, rng)
+        poses = {a: tuple(start.poses[AGENTS.index(a)]) for a in AGENTS}
+        poses["observer"] = poses.pop("passer")
+        obs, _ = self.soccer.reset(
+            seed=int(rng.integers(2**31)),
+            options={
+                "scenario": self.scenario,
+                "poses": poses,
+                "ball": tuple(start.ball[:2]),
+                "absent": ["passer"],
+            },
+        )
+        self._obs = obs["observer"]
+        self._partner_obs = {a: obs[a] for a in self.partners}
+        for k, policy in enumerate(self.partners.values()):
+            policy.reset(seed=seed + k)
+        self.elapsed = 0.0
+        self.env_steps = 0
+        self.success = False
+        self.reached = False
+        self.kicked = False
+        self.frames = []
+        self._record()
+        return self.state()
+
+    def _record(self) -> None:
+        if self.render_mode == "rgb_array":
+            self.frames.append(self.soccer.render())
+
+    def _control(self, action: np.ndarray) -> bool:
+        """One control step of the observer; True when the episode is over."""
+        actions = {a: np.zeros(4, np.float32) for a in self.soccer.agents}
+        actions["observer"] = action
+        for agent, policy in self.partners.items():
+            actions[agent] = policy.act(self._partner_obs[agent])
+        obs, _, _, _, infos = self.soccer.step(actions)
+        self._obs = obs["observer"]
+        self._partner_obs = {a: obs[a] for a in self.partners if a in obs}
+        self.env_steps += 1
+        self.elapsed += self.soccer.config.dt
+        info = infos["observer"]
+        self.kicked = info["kicked"]
+        self.success = self.success or info["success"]
+        self._record()
+        return not self.soccer.agents or info["ball_out"] or info["goal"] or info["own_goal"]
+
+    # ----------------------------------------------------------------------------------- step
+    def step(self, option: int) -> tuple[np.ndarray, float, bool, bool, int]:
+        """Run `option` to its end: (state, discounted reward, terminated, truncated, decisions)."""
+        c = self.config
+        reward, discount, decisions, over = 0.0, 1.0, 0, False
+        if option < len(self.modules):
+            module = self.modules[option]
+            limit = round(c.option_time_limit / self.decision_dt)
+            while decisions < limit and not over:
+                f = self._features()
+                if module.in_goal(f[None])[0] or np.isnan(f[module.spec.columns]).any():
+                    break
+                act = primitive_action(module.act(f[None]), self.soccer.config.robot)
+                for _ in range(DECISION_REPEAT):
+                    over = over or self._control(act)
+                reward += discount * -c.step_cost
+                discount *= c.gamma
+                decisions += 1
+            if decisions == 0:  # nothing to do (already at the goal): stand still one decision
+                over = self._idle()
+                reward -= c.step_cost
+                decisions = 1
+        elif not self._kick_available():
+            over = self._idle()  # outside the kick's initiation set: a wasted decision
+            reward -= c.step_cost
+            decisions = 1
+        else:
+            over = self._line_up()
+            over = over or self._control(kick_action(c.kick_powers[option - len(self.modules)]))
+            kicked = self.kicked
+            over = over or self._control(primitive_action(0, self.soccer.config.robot))
+            reward += -c.step_cost
+            decisions = 1
+            if kicked:  # the ball is away: watch it until the play ends or `kick_wait` passes
+                still = primitive_action(0, self.soccer.config.robot)
+                waited = 0.0
+                while not over and waited < c.kick_wait:
+                    over = self._control(still)
+                    waited += self.soccer.config.dt
+                decisions, over = max(1, round(waited / self.decision_dt)), True
+        truncated = not over and self.elapsed >= c.episode_time_limit
+        if over or truncated:  # the result is judged on the final state, as it was inferred
+            self.reached = self._reached()
+            if self.reached:
+                reward += discount * 1.0
+        return self.state(), reward, over, truncated, decisions
+
+    def available(self) -> np.ndarray:
+        """(n_options,) bool: the options whose initiation set holds the current state. A module
+        is available unless its goal already holds (it would terminate at once); a kick when the
+        ball is within 0.3 m ahead. At least one option is always available."""
+        f = self._features()[None]
+        mask = np.array(
+            [not bool(m.in_goal(f)[0]) for m in self.modules]
+            + [self._kick_available()] * len(self.config.kick_powers)
+        )
+        return mask if mask.any() else np.ones_like(mask)
+
+    def _kick_available(self) -> bool:
+        """The kick's initiation set: the ball seen within 0.3 m ahead (within 30 degrees)."""
+        d, bearing, visible = (self._obs[i] for i in _BALL)
+        return visible > 0.5 and d <= 0.3 and abs(bearing) <= 0.5
+
+    def _line_up(self, limit: float = 1.5) -> bool:
+        """The kick primitive's own approach (at most `limit` s): stop sideways motion and
+        turning, and creep forward without pushing (0.25 m/s while the ball is more than 3 cm
+        away), strafing at most 0.1 m/s to centre the ball, until the ball sits in the kick zone
+        with the robot moving straight. The kicker launches the ball with the robot's velocity
+        added: a module may end while orbiting sideways at 0.6 m/s, which would send a 2.4 m/s
+        pass 14 degrees off its line."""
+        robot = self.soccer.config.robot
+        waited, over = 0.0, False
+        while not over and waited < limit:
+            d, bearing, visible = (self._obs[i] for i in _BALL)
+            _, vy, turn = (self._obs[i] for i in _ODOMETRY)
+            if visible < 0.5 or abs(bearing) > 1.2:
+                break  # no ball ahead to kick
+            in_zone = (
+                d <= robot.kick_zone_depth - 0.02
+                and abs(bearing) < robot.kick_zone_half_angle - 0.05
+            )
+            if in_zone and abs(vy) < 0.15 and abs(turn) < 0.3:
+                break
+            centre = d + robot.radius + self.soccer.config.ball.radius
+            lateral = float(np.clip(centre * math.sin(bearing), -0.1, 0.1))
+            forward = 0.25 if d > 0.03 else 0.0
+            creep = np.array(
+                [forward / robot.max_speed, lateral / robot.max_speed, 0.0, -1.0], np.float32
+            )
+            over = self._control(creep)
+            waited += self.soccer.config.dt
+        return over
+
+    def _idle(self) -> bool:
+        """Stand still for one decision (an option that had nothing to do still takes time)."""
+        still = primitive_action(0, self.soccer.config.robot)
+        over = False
+        for _ in range(DECISION_REPEAT):
+            over = over or self._control(still)
+        return over
+
+    def _reached(self) -> bool:
+        return bool(self.result.in_goal(self._features()[None])[0])

@@ -1,0 +1,309 @@
+"""The observer practising one module's goal in its own body: a gymnasium env over `soccer_v0`.
+
+The observer is the only robot that acts; the passer is absent, and the receiver stands still where
+the module's variables mention it (otherwise it is absent too). Each decision holds one motion
+primitive (`learner.act.primitives`) for two control steps. Observations are the module's variables
+computed from the observer's *own* camera (`learner.observe.features.own_features`), encoded for a
+network: an angle as the sine and cosine of its error from the goal centre (or of itself for
+``any``), a distance as its error over the variable's scale, clipped to +-5.
+
+Rewards (nothing task-specific: everything derives from the spec):
+- +1 and the episode ends when the goal region is reached (every ``reach`` and ``keep``
+  variable within tolerance);
+- -1 and the episode ends when a ``keep`` variable that held at the start is lost (beyond twice
+  its tolerance), the ball leaves play, or the ball is out of sight for a second;
+- -0.01 per decision;
+- shaping by the difference of a potential, ``phi(s') - phi(s)`` (Ng et al. 1999), with
+  ``phi`` minus the seconds the body needs at least to close the goal's errors (distances at top
+  speed, angles at the top turn rate): a unit-free measure of progress in the robot's own terms
+  (the spec's watching-time scales weighed one variable against another arbitrarily). It is
+  applied undiscounted: the discounted form ``gamma * phi(s') - phi(s)`` pays
+  ``(1 - gamma) * shaping * goal_distance`` per decision for standing still far from the goal,
+  which a learner exploits. The difference pays progress only; it sums to
+  ``phi(end) - phi(start)`` over any attempt, so it cannot create reward loops (both choices
+  measured: docs/method.md, section 7).
+The episode is truncated after `time_limit` seconds.
+
+Start states come from two sources (`PracticeConfig.observed_share`): random placements of the
+observer around the ball within the module's initiation set (``keep`` variables held), and
+configurations like those at the starts of the observed segments
+that reached the goal (`ModuleSpec.provenance["starts"]`, demonstrator-centric variables): the
+observer is put relative to the ball and the receiver as the demonstrator was.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
+from learner.discover.spec import ModuleSpec
+from learner.observe.features import ANGULAR, FEATURES, relational_features
+from msl_env import RobotConfig, SoccerConfig
+
+_FIELD_X, _FIELD_Y = 7.0, 4.5  # where practice balls are placed (inside the 18 x 12 m lines)
+
+
+@dataclass(frozen=True)
+class PracticeConfig:
+    """How practice episodes start, pay and end."""
+
+    time_limit: float = 8.0
+    """Seconds before an attempt is truncated (and counted as a failure in evaluations)."""
+    step_cost: float = 0.01
+    """Reward per decision (negative)."""
+    shaping: float = 2.0
+    """Shaping reward per second of estimated time-to-goal saved; 0 switches it off."""
+    gamma: float = 0.98
+    """Discount per decision of the value learner (a 5 s horizon at 10 decisions per second)."""
+    observed_share: float = 0.5
+    """Share of episodes started like an observed segment (when the spec carries starts)."""
+    start_distance: tuple[float, float] = (0.3, 4.0)
+    """Range of the observer's surface distance to the ball in random starts, m."""
+    lost_sight: float = 1.0
+    """Seconds without seeing the ball that end an attempt as a failure."""
+
+    def __post_init__(self) -> None:
+        if not (self.time_limit > 0 and 0 < self.gamma <= 1 and 0 <= self.observed_share <= 1):
+            raise ValueError("time_limit must be > 0, gamma in (0, 1], observed_share in [0, 1]")
+
+
+def potential(
+    spec: ModuleSpec, features: np.ndarray, robot: RobotConfig, shaping: float
+) -> np.ndarray:
+    """(T,) phi: minus `shaping` times the seconds the body needs at least to close the goal's
+    errors (each distance beyond tolerance at top speed, each angle at the top turn rate);
+    unobserved variables count 0."""
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    seconds = np.zeros(len(f))
+    for v, col in zip(spec.variables, spec.columns, strict=True):
+        if v.arbitrary:
+            continue
+        excess = np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0)
+        rate = robot.max_turn_rate if v.name in ANGULAR else robot.max_speed
+        seconds += np.nan_to_num(excess / rate, nan=0.0)
+    return -shaping * seconds
+
+
+def needs_receiver(spec: ModuleSpec) -> bool:
+    return any("receiver" in v.name for v in spec.variables)
+
+
+def encode(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
+    """(T, n_inputs) network inputs of the spec's variables from (T, F) features (NaN -> 0):
+    first the coarse part, per variable (sin, cos) of an angle's error or a distance's error
+    over its scale clipped to +-5; then a fine part, ``tanh(error / (2 * tolerance))`` of each
+    variable with a goal, which resolves the goal's edge (a held ball 0.05 m off is 0.02 of a
+    2.4 m scale, 0.43 of a 0.06 m tolerance)."""
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    coarse, fine = [], []
+    for v, col in zip(spec.variables, spec.columns, strict=True):
+        x = f[:, col]
+        e = x if v.arbitrary else v.error(x)
+        if v.name in ANGULAR:
+            coarse += [np.sin(e), np.cos(e)]
+        else:
+            coarse.append(np.clip(e / v.scale, -5.0, 5.0))
+        if not v.arbitrary:
+            fine.append(np.tanh(e / (2.0 * v.tolerance)))
+    return np.nan_to_num(np.stack(coarse + fine, axis=1), nan=0.0).astype(np.float32)
+
+
+def input_size(spec: ModuleSpec) -> int:
+    return sum((2 if v.name in ANGULAR else 1) + (not v.arbitrary) for v in spec.variables)
+
+
+class PracticeEnv(gymnasium.Env):
+    """One module's practice ground (see the module docstring)."""
+
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        spec: ModuleSpec,
+        config: PracticeConfig | None = None,
+        env_config: SoccerConfig | None = None,
+        render_mode: str | None = None,
+    ):
+        from msl_env import soccer_v0
+
+        self.module_spec = spec
+        self.config = config or PracticeConfig()
+        self.soccer = soccer_v0.parallel_env(
+            scenario="free", config=env_config, render_mode=render_mode
+        )
+        self.render_mode = render_mode
+        self.dt = self.soccer.config.dt * DECISION_REPEAT
+        self.max_decisions = max(1, round(self.config.time_limit / self.dt))
+        self.action_space = spaces.Discrete(len(PRIMITIVE_NAMES))
+        self.observation_space = spaces.Box(-5.0, 5.0, shape=(input_size(spec),), dtype=np.float32)
+        self._keep = [
+            (v, c) for v, c in zip(spec.variables, spec.columns, strict=True) if v.role == "keep"
+        ]
+        self._starts = np.asarray(spec.provenance.get("starts", []), dtype=float).reshape(
+            -1, len(FEATURES)
+        )
+        placed_by = [FEATURES.index("ball_distance"), FEATURES.index("ball_angle")]
+        unplaceable = np.flatnonzero(~np.isfinite(self._starts[:, placed_by]).all(axis=1))
+        if unplaceable.size:
+            raise ValueError(
+                f"spec {spec.name!r}: observed start {int(unplaceable[0])} has no finite "
+                f"ball_distance/ball_angle ({self._starts[unplaceable[0], placed_by].tolist()})"
+            )
+        self._absent = ["passer"] if needs_receiver(spec) else ["passer", "receiver"]
+
+    # -------------------------------------------------------------------------------- starts
+    def _random_start(self, rng: np.random.Generator) -> dict:
+        """A random placement of the observer around the ball (and of the receiver), inside the
+        module's initiation set: a ``keep`` variable of the ball or the receiver is drawn within
+        its tolerance (the demonstrations held it all along, so the module starts with it held),
+        every other one uniformly over its documented range."""
+        lo, hi = self.config.start_distance
+        draws = {
+            "ball_distance": (lo, hi),
+            "ball_angle": (-math.pi, math.pi),
+            "receiver_distance": (2.5, 5.5),
+            "receiver_angle": (-math.pi, math.pi),
+        }
+        for v in self.module_spec.variables:
+            if v.role == "keep" and v.name in draws:
+                draws[v.name] = (v.centre - v.tolerance, v.centre + v.tolerance)
+        return self._place({n: rng.uniform(a, b) for n, (a, b) in draws.items()}, rng)
+
+    def _observed_start(self, rng: np.random.Generator) -> dict:
+        """Place the observer as the demonstrator was at the start of an observed segment."""
+        f = self._starts[rng.integers(len(self._starts))]
+        start = {n: f[i] for i, n in enumerate(FEATURES)}
+        if not (np.isfinite(start["receiver_distance"]) and np.isfinite(start["receiver_angle"])):
+            start["receiver_distance"], start["receiver_angle"] = (
+                rng.uniform(2.5, 5.5),
+                rng.uniform(-math.pi, math.pi),
+            )
+        return self._place(start, rng)
+
+    def _place(self, get: dict[str, float], rng: np.random.Generator) -> dict:
+        """Ball at a random spot; observer at `ball_distance` from it with the ball at bearing
+        `ball_angle`; receiver at `receiver_distance` and `receiver_angle`, facing the ball."""
+        robot, ball_r = self.soccer.config.robot.radius, self.soccer.config.ball.radius
+        ball = rng.uniform([-_FIELD_X, -_FIELD_Y], [_FIELD_X, _FIELD_Y])
+        side = rng.uniform(-math.pi, math.pi)  # direction from the ball to the observer
+        distance = max(get["ball_distance"], 0.005) + robot + ball_r
+        observer = ball + distance * np.array([math.cos(side), math.sin(side)])
+        heading = side + math.pi - get["ball_angle"]
+        poses = {"observer": (*observer, heading)}
+        if "receiver" not in self._absent:
+            d = max(get["receiver_distance"], 0.5) + 2 * robot
+            a = heading + get["receiver_angle"]
+            receiver = observer + d * np.array([math.cos(a), math.sin(a)])
+            facing = math.atan2(ball[1] - receiver[1], ball[0] - receiver[0])
+            poses["receiver"] = (*receiver, facing)
+        return {"ball": tuple(ball), "poses": poses}
+
+    def _inside(self, start: dict) -> bool:
+        f = self.soccer.config.field
+        points = [start["ball"], *[p[:2] for p in start["poses"].values()]]
+        return all(
+            abs(x) <= f.half_length + 0.4 and abs(y) <= f.half_width + 0.4 for x, y in points
+        )
+
+    # ----------------------------------------------------------------------------------- gym
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        source = (options or {}).get("start")
+        for _ in range(1000):
+            observed = len(self._starts) > 0 and (
+                source == "observed"
+                or (source is None and rng.random() < self.config.observed_share)
+            )
+            start = self._observed_start(rng) if observed else self._random_start(rng)
+            if self._inside(start):
+                break
+        obs, _ = self.soccer.reset(
+            seed=int(rng.integers(2**31)),
+            options={"ball": start["ball"], "poses": start["poses"], "absent": self._absent},
+        )
+        self._obs = obs["observer"]
+        self._features = self._own(self._obs)
+        self._decisions = 0
+        self._unseen = 0
+        self._kept = {
+            v.name: bool(np.abs(v.error(self._features[c])) <= v.tolerance) for v, c in self._keep
+        }
+        return encode(self.module_spec, self._features)[0], {
+            "success": False,
+            "observed_start": observed,
+        }
+
+    def _own(self, obs: np.ndarray) -> np.ndarray:
+        relational = relational_features(obs[None], None, "receiver", agent="observer")[0]
+        return np.append(relational, np.nan)  # ball speed is not a practice input
+
+    def step(self, action):
+        act = primitive_action(int(action), self.soccer.config.robot)
+        ended = False
+        for _ in range(DECISION_REPEAT):
+            obs, _, _, _, infos = self.soccer.step(
+                {a: act if a == "observer" else np.zeros(4) for a in self.soccer.agents}
+            )
+            self._obs = obs["observer"]
+            if (
+                infos["observer"]["ball_out"]
+                or infos["observer"]["goal"]
+                or infos["observer"]["own_goal"]
+                or not self.soccer.agents
+            ):
+                ended = True
+                break
+        previous = self._features
+        self._features = self._own(self._obs)
+        self._decisions += 1
+        self._unseen = self._unseen + 1 if np.isnan(self._features[0]) else 0
+        success = bool(self.module_spec.in_goal(self._features)[0])
+        failed = ended or self._unseen * self.dt >= self.config.lost_sight or self._lost_keep()
+        reward = -self.config.step_cost + self._shaping(previous, self._features)
+        if success:
+            reward += 1.0
+        elif failed:
+            reward -= 1.0
+        truncated = not (success or failed) and self._decisions >= self.max_decisions
+        return (
+            encode(self.module_spec, self._features)[0],
+            float(reward),
+            success or failed,
+            truncated,
+            {"success": success},
+        )
+
+    def _lost_keep(self) -> bool:
+        for v, c in self._keep:
+            if self._kept[v.name] and not np.abs(v.error(self._features[c])) <= 2.0 * v.tolerance:
+                return True
+        return False
+
+    @property
+    def features(self) -> np.ndarray:
+        """The observer's own variables after the last reset or step."""
+        return self._features.copy()
+
+    def potential(self, features: np.ndarray) -> float:
+        """phi of one feature vector (see `potential`)."""
+        return float(
+            potential(
+                self.module_spec, features[None], self.soccer.config.robot, self.config.shaping
+            )[0]
+        )
+
+    def _shaping(self, before: np.ndarray, after: np.ndarray) -> float:
+        return self.potential(after) - self.potential(before) if self.config.shaping else 0.0
+
+    def render(self):
+        return self.soccer.render()
+
+    def close(self):
+        self.soccer.close()

@@ -1,0 +1,227 @@
+"""Training a behaviour module by DQN in the observer's own body (torchrl).
+
+`train_module(spec)` practises the spec's goal in `learner.act.practice.PracticeEnv` with
+torchrl's pieces: a `QValueActor` over an `MLP`, `EGreedyModule` exploration, a `Collector`, a
+`ReplayBuffer` on `LazyTensorStorage`, `DQNLoss` with double DQN and a TD(0) value estimator, and
+a `SoftUpdate` target network (`learner.act.dqn.DQNLearner`). The same code trains every module
+a demonstration yields: only the spec differs.
+
+The weights kept are those of the best learning-curve evaluation (`eval_episodes` greedy
+attempts every `eval_every` frames and at the end, on seeds of their own, ties to the later;
+`learner.act.dqn.BestWeights`).
+
+Training checkpoints every `DQNConfig.checkpoint_every` frames (weights, target, optimiser,
+exploration state, learning curve, best weights so far, RNG states; written atomically). A run
+killed at any moment resumes from its last checkpoint with a fresh replay buffer, which the
+next batches refill.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from learner import seeds
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
+from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
+from learner.act.practice import PracticeConfig, PracticeEnv
+from learner.act.repertoire import atomic_torch_save
+from learner.discover.spec import ModuleSpec
+from msl_env import SoccerConfig
+
+
+@contextmanager
+def one_thread() -> Iterator[None]:
+    """Torch on one intra-op thread for the block: a 64-unit MLP runs faster on one than on
+    two, and OpenMP's spinning threads slow every small op on a shared 2-core machine."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+
+
+def train_module(
+    spec: ModuleSpec,
+    config: DQNConfig | None = None,
+    practice: PracticeConfig | None = None,
+    env_config: SoccerConfig | None = None,
+    seed: int = 0,
+    checkpoint: str | os.PathLike | None = None,
+    on_progress: Callable[[int], None] | None = None,
+) -> BehaviorModule:
+    """Learn `spec` by DQN; resumes from `checkpoint` when the file exists."""
+    from torchrl.envs import GymWrapper
+
+    config = config or DQNConfig()
+    practice = practice or PracticeConfig()
+    with one_thread():
+        torch.manual_seed(seed)
+        env = GymWrapper(PracticeEnv(spec, practice, env_config))
+        try:
+            env.set_seed(seed)
+            network = _mlp(spec, config.hidden)
+            anneal = max(1, int(config.eps_fraction * config.frames))
+            learner = DQNLearner.build(network, env.action_spec, config, practice.gamma, anneal)
+            session = _Practice(spec, network, learner, config, practice, env_config, seed)
+            session.resume(Path(checkpoint) if checkpoint is not None else None)
+            session.run(env, on_progress)
+            session.best.restore(network)  # keep the best evaluated weights
+            stats = session.finish()
+            module = BehaviorModule(spec, network, stats)
+            stats.value_range = _value_range(module, practice, env_config, seed + seeds.VALUE_RANGE)
+            return module
+        finally:
+            env.close()
+
+
+class _Practice:
+    """One module's practice: collection, updates, learning curve, checkpoints."""
+
+    def __init__(
+        self,
+        spec: ModuleSpec,
+        network: torch.nn.Module,
+        learner: DQNLearner,
+        config: DQNConfig,
+        practice: PracticeConfig,
+        env_config: SoccerConfig | None,
+        seed: int,
+    ):
+        self.spec, self.network, self.learner = spec, network, learner
+        self.config, self.practice, self.env_config, self.seed = config, practice, env_config, seed
+        self.stats, self.best = TrainingStats(), BestWeights()
+        self.path: Path | None = None
+
+    def resume(self, path: Path | None) -> None:
+        """Continue from the checkpoint at `path` if there is one."""
+        self.path = path
+        if path is not None and path.exists():
+            self.stats, self.best = _restore(path, self.learner)
+            self.stats.resumed_from.append(self.stats.frames)
+        self._started = time.perf_counter() - self.stats.seconds
+
+    def run(self, env, on_progress: Callable[[int], None] | None) -> None:
+        """Collect and learn until the budget is spent."""
+        from torchrl.collectors import Collector
+        from torchrl.data import LazyTensorStorage, ReplayBuffer
+
+        config, stats = self.config, self.stats
+        buffer = ReplayBuffer(
+            storage=LazyTensorStorage(config.buffer_size), batch_size=config.batch_size
+        )
+        remaining = config.frames - stats.frames
+        if remaining <= 0:
+            return
+        random_frames = max(0, config.init_random_frames - stats.frames)
+        collector = Collector(
+            env,
+            self.learner.policy,
+            frames_per_batch=config.frames_per_batch,
+            total_frames=-(-remaining // config.frames_per_batch) * config.frames_per_batch,
+            init_random_frames=random_frames or None,
+        )
+        try:
+            next_checkpoint = _next_multiple(stats.frames, config.checkpoint_every)
+            next_eval = _next_multiple(stats.frames, config.eval_every)
+            for batch in collector:
+                buffer.extend(batch.reshape(-1))
+                frames = batch.numel()
+                stats.frames += frames
+                self.learner.greedy.step(frames)
+                if len(buffer) >= config.batch_size and stats.frames > config.init_random_frames:
+                    self.learner.gradient_steps(buffer, config)
+                    stats.updates += config.updates_per_batch
+                if stats.frames >= next_eval or stats.frames >= config.frames:
+                    self._curve_point()
+                    next_eval += config.eval_every
+                stats.seconds = time.perf_counter() - self._started
+                if self.path is not None and stats.frames >= next_checkpoint:
+                    _save_checkpoint(self.path, self.learner, stats, self.best)
+                    next_checkpoint += config.checkpoint_every
+                if on_progress is not None:
+                    on_progress(frames)
+        finally:  # an exception from `on_progress` must not leak workers
+            collector.shutdown()
+
+    def _curve_point(self) -> None:
+        """Evaluate the greedy policy on the curve's fixed starts and remember the best."""
+        module = BehaviorModule(self.spec, self.network, self.stats)
+        point = evaluate(
+            module,
+            self.config.eval_episodes,
+            self.seed + seeds.LEARNING_CURVE,
+            self.practice,
+            self.env_config,
+        )
+        self.stats.curve.append({"frames": self.stats.frames, **point})
+        self.best.offer(point["success_rate"], self.network)
+
+    def finish(self) -> TrainingStats:
+        self.stats.seconds = time.perf_counter() - self._started
+        self.stats.shaping = self.practice.shaping
+        return self.stats
+
+
+def _next_multiple(frames: int, every: int) -> int:
+    return (frames // every + 1) * every
+
+
+def _value_range(
+    module: BehaviorModule,
+    practice: PracticeConfig,
+    env_config: SoccerConfig | None,
+    seed: int,
+    episodes: int = 10,
+) -> tuple[float, float]:
+    """5th/95th percentile of max_a Q over the states of `episodes` greedy attempts."""
+    env = PracticeEnv(module.spec, practice, env_config)
+    features = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        done = False
+        while not done:
+            features.append(env.features)
+            obs, _, terminated, truncated, _ = env.step(module.act_encoded(obs))
+            done = terminated or truncated
+    env.close()
+    lo, hi = np.percentile(module.unshaped_value(np.asarray(features)), [5, 95])
+    return float(lo), float(hi)
+
+
+def _save_checkpoint(
+    path: Path, learner: DQNLearner, stats: TrainingStats, best: BestWeights
+) -> None:
+    atomic_torch_save(
+        {
+            "best": best.state_dict(),
+            "loss": learner.loss.state_dict(),
+            "optimiser": learner.optimiser.state_dict(),
+            "greedy": learner.greedy.state_dict(),
+            "stats": json.dumps(asdict(stats)),
+            "torch_rng": torch.get_rng_state(),
+        },
+        path,
+    )
+
+
+def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeights]:
+    try:
+        state = torch.load(path, weights_only=True)
+        learner.loss.load_state_dict(state["loss"])
+        learner.optimiser.load_state_dict(state["optimiser"])
+        learner.greedy.load_state_dict(state["greedy"])
+        torch.set_rng_state(state["torch_rng"])
+        best = BestWeights.from_state(state.get("best"))  # absent in the oldest checkpoints
+        return TrainingStats(**json.loads(state["stats"])), best
+    except (KeyError, RuntimeError, ValueError, TypeError, EOFError) as err:
+        raise ValueError(f"checkpoint {path} is corrupt or from another module: {err}") from err

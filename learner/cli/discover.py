@@ -1,0 +1,78 @@
+"""``msl-learn discover DEMOS.npz --out DIR``: attention, segmentation and discovery on a
+recorded data set, with an empty repertoire or a given one (``--repertoire``). Writes the module
+specs and the inferred result as JSON, the per-episode online decisions, and the paper's
+Fig. 4(a)/7(a) (attention over an episode) and Fig. 4(b)/7(b) (information) as PNG."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from demonstrators import DemonstrationSet
+from learner.act.modules import load_modules
+from learner.act.repertoire import Repertoire
+from learner.discover.outcome import infer_result
+from learner.discover.watching import discovery_summary, stable_since, watch
+from learner.observe.feature_noise import CameraNoise
+from learner.report.figures import attention_figure, information_figure
+from learner.run.config import RunConfig
+from msl_env import SoccerConfig
+from msl_env.files import atomic_write_text
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("demos", help="a .npz data set from `msl-learn observe`")
+    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--repertoire", help="a repertoire whose modules suppress attention")
+    parser.add_argument("--episode", type=int, default=0, help="episode of the attention figure")
+
+
+def main(args: argparse.Namespace) -> int:
+    dataset = DemonstrationSet.load(args.demos)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = RunConfig()
+    existing = load_modules(Repertoire(args.repertoire)) if args.repertoire else []
+    camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
+    watched = watch(dataset, existing, config.watch, config.discovery, camera, len(existing) + 1)
+    traces, decisions, found = watched.traces, watched.decisions, watched.found
+    result = infer_result(traces, config.discovery, dataset.behavior)
+    for spec in found.specs:
+        atomic_write_text(out / f"{spec.name}.json", spec.to_json())
+    if result is not None:
+        atomic_write_text(out / "result.json", result.to_json())
+    report = {
+        "rounds": discovery_summary(found),
+        "online": decisions,
+        "stable_since_episode": stable_since(decisions),
+        "candidates": list(config.discovery.variables),
+    }
+    atomic_write_text(out / "discovery.json", json.dumps(report, indent=2, default=float))
+    if not 0 <= args.episode < dataset.n_episodes:
+        raise ValueError(f"--episode {args.episode} out of range 0..{dataset.n_episodes - 1}")
+    trace = traces[args.episode]
+    labels = dataset.phase_labels("passer", args.episode)
+    boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
+    attention_figure(
+        trace.A,
+        trace.suppressed(existing, config.watch),
+        config.watch.threshold,
+        boundaries,
+        f"{dataset.behavior}: attention, episode {args.episode}",
+        out / "attention.png",
+    )
+    single = {s.space[0]: s.corrected for s in found.rounds[0].scores if len(s.space) == 1}
+    chosen = [("+".join(r.chosen.space), r.chosen.corrected) for r in found.rounds if r.chosen]
+    information_figure(single, chosen, f"{dataset.behavior}: information", out / "information.png")
+    for spec in found.specs:
+        goals = ", ".join(
+            f"{v.name} {v.role} {'' if v.arbitrary else f'{v.centre:.3f}'}" for v in spec.variables
+        )
+        print(
+            f"{spec.name}: {goals}  (I = {spec.information:.4f}, recurrence {spec.recurrence:.2f})"
+        )
+    print(f"remarkable share: {np.round([r.remarkable_share for r in found.rounds], 4).tolist()}")
+    return 0

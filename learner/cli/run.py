@@ -1,0 +1,96 @@
+"""``msl-learn run``: the whole online learning loop into a run folder.
+
+Configuration comes from the `learner.run.config.RunConfig` dataclasses, in this order: the default
+(or ``--quick``) profile, a TOML file (``--config``, tables named like the sections: ``[dqn]``,
+``[hierarchy]``, ...), then ``--set section.field=value`` flags, then the named flags below.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from learner.report import write_report
+from learner.run import RunConfig, run
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", default="runs/latest", help="run folder (default: runs/latest)")
+    parser.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    parser.add_argument("--quick", action="store_true", help="the ~2 minute smoke-test profile")
+    parser.add_argument("--config", metavar="TOML", help="a TOML file of RunConfig sections")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.FIELD=VALUE",
+        help="override one field, e.g. --set dqn.frames=30000 (repeatable)",
+    )
+    parser.add_argument("--behaviors", help="comma-separated behaviours (default: pass,shoot)")
+    parser.add_argument("--episodes", type=int, help="demonstrations per behaviour (default 41)")
+    parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
+    parser.add_argument("--demonstrator", help="a registered policy or module:Class to watch")
+    parser.add_argument("--eval-trials", type=int, help="seeded attempts per evaluation")
+    parser.add_argument("--no-media", action="store_true", help="skip the GIFs")
+
+
+def _merge(base: dict[str, Any], updates: dict[str, Any]) -> dict[str, Any]:
+    """`base` with `updates` laid over it, table by table (`RunConfig.from_dict` then refuses
+    any key that is not a setting)."""
+    out = dict(base)
+    for key, value in updates.items():
+        if isinstance(out.get(key), dict) and isinstance(value, dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def build_config(args: argparse.Namespace) -> RunConfig:
+    config = RunConfig.quick() if args.quick else RunConfig()
+    data = config.to_dict()
+    if args.config:
+        data = _merge(data, tomllib.loads(Path(args.config).read_text()))
+    for item in args.set:
+        key, sep, raw = item.partition("=")
+        if not sep:
+            raise ValueError(f"--set needs SECTION.FIELD=VALUE, got {item!r}")
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError:
+            value = raw
+        nested: Any = value
+        for part in reversed(key.split(".")):
+            nested = {part: nested}
+        data = _merge(data, nested)
+    named = {
+        "behaviors": tuple(args.behaviors.split(",")) if args.behaviors else None,
+        "episodes": args.episodes,
+        "seed": args.seed,
+        "demonstrator": args.demonstrator,
+        "eval_trials": args.eval_trials,
+        "media": False if args.no_media else None,
+    }
+    data.update({k: v for k, v in named.items() if v is not None})
+    return RunConfig.from_dict(data)
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.resume:
+        summary = run(args.resume, resume=True)
+        root = args.resume
+    else:
+        config = build_config(args)
+        summary = run(args.out, config)
+        root = args.out
+    for behavior, entry in summary["behaviors"].items():
+        h = entry.get("hierarchy", {})
+        print(
+            f"{behavior}: new modules {entry['discovery']['new']}, "
+            f"integrated success {h.get('successes')}/{h.get('episodes')}"
+        )
+    print(f"report: {write_report(root)}")
+    return 0

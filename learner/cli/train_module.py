@@ -1,0 +1,57 @@
+"""``msl-learn train-module SPEC.json --repertoire DIR``: learn one module by DQN in the
+observer's body, with a progress bar, checkpoints (``--checkpoint``; an interrupted run resumes
+from it) and an evaluation over seeded random starts, into the repertoire."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+from tqdm import tqdm
+
+from learner.act.dqn import DQNConfig
+from learner.act.modules import evaluate, save_module
+from learner.act.repertoire import Repertoire
+from learner.act.training import train_module
+from learner.discover.spec import ModuleSpec
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", help="a module spec JSON (from `msl-learn discover`)")
+    parser.add_argument("--repertoire", required=True, help="repertoire folder to add it to")
+    parser.add_argument("--frames", type=int, default=DQNConfig().frames, help="practice decisions")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--checkpoint", help="checkpoint file (default: REPERTOIRE/.checkpoints/NAME.pt)"
+    )
+    parser.add_argument("--trials", type=int, default=100, help="evaluation attempts")
+    parser.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=DQNConfig().checkpoint_every,
+        help="frames between checkpoints",
+    )
+
+
+def main(args: argparse.Namespace) -> int:
+    spec = ModuleSpec.from_json(Path(args.spec).read_text())
+    repertoire = Repertoire(args.repertoire)
+    checkpoint = (
+        Path(args.checkpoint)
+        if args.checkpoint
+        else Path(args.repertoire) / ".checkpoints" / f"{spec.name}.pt"
+    )
+    checkpoint.parent.mkdir(parents=True, exist_ok=True)
+    config = dataclasses.replace(
+        DQNConfig(), frames=args.frames, checkpoint_every=args.checkpoint_every
+    )
+    with tqdm(total=config.frames, desc=f"train {spec.name}") as bar:
+        module = train_module(
+            spec, config, seed=args.seed, checkpoint=checkpoint, on_progress=bar.update
+        )
+    evaluation = evaluate(module, args.trials)
+    save_module(repertoire, module, evaluation)
+    ok, n = evaluation["successes"], evaluation["episodes"]
+    print(f"{spec.name}: {ok}/{n} successes from random starts")
+    return 0

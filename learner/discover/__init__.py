@@ -1,0 +1,41 @@
+"""From watched episodes to module specs: which state space and goal explain the attention
+(paper III-E), segmentation, and the behaviour's result.
+
+=================  ============================================================================
+`binning`          fixed bins of every variable; the candidate state spaces
+`information`      mutual information with a surrogate chance level
+`histograms`       H1, H2 and the surrogates' H2 of every space, summed episode by episode
+`config`           the discovery parameters and default candidate variables
+`selection`        space and goal selection, online (`OnlineDiscovery`) or over a set
+`goals`            a chosen space's goal region and roles, as a `ModuleSpec`
+`spec`             the module spec: plain data saying what a module achieves
+`watching`         a recorded set watched online, a decision after every episode
+`segmentation`     remarkable points, scored against the demonstrators' true phases
+`outcome`          the behaviour's result, from the demonstrations' final states
+`observed_starts`  where practice starts, from the observed segments
+=================  ============================================================================
+"""
+
+from learner.discover.config import CANDIDATES, DiscoveryConfig
+from learner.discover.observed_starts import with_observed_starts
+from learner.discover.outcome import infer_result
+from learner.discover.segmentation import remarkable_points, score_set
+from learner.discover.selection import DiscoveryResult, OnlineDiscovery, discover
+from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discover.watching import Watched, watch
+
+__all__ = [
+    "CANDIDATES",
+    "DiscoveryConfig",
+    "DiscoveryResult",
+    "ModuleSpec",
+    "OnlineDiscovery",
+    "VariableGoal",
+    "Watched",
+    "discover",
+    "infer_result",
+    "remarkable_points",
+    "score_set",
+    "watch",
+    "with_observed_starts",
+]

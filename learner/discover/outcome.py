@@ -1,0 +1,82 @@
+"""The result of an observed behaviour, inferred from the demonstrations: the hierarchy's reward.
+
+Emulation (paper, section II) reproduces the *result* of what was observed, not its trajectory. The
+result is what the demonstrations' final states have in common that the rest of the trajectories
+lack: the same mutual-information selection as for modules (`learner.discover.selection`), with the
+labels "this is one of the last `final_samples` samples of a demonstration" instead of "attention is
+high here", without the achievement test (a result need not be entered by the demonstrator's own
+motion: the ball rolls into it), and over spaces of at most two variables. For passes this finds the
+ball at the receiver, for shots the ball at the goal mouth, from data alone. Demonstrations that
+failed (their env reported no success) are still watched; the rule needs only that most
+demonstrations end alike (`min_recurrence`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from learner.discover.config import DiscoveryConfig
+from learner.discover.goals import goal_region, value_scale
+from learner.discover.selection import choose, score_spaces
+from learner.discover.spec import ModuleSpec
+from learner.observe.features import feature_index
+from learner.observe.watcher import EpisodeTrace
+
+RESULT_NAME = "result"
+
+
+def final_labels(traces: list[EpisodeTrace], final_samples: int) -> list[np.ndarray]:
+    labels = []
+    for trace in traces:
+        y = np.zeros(len(trace), dtype=bool)
+        y[-final_samples:] = True
+        labels.append(y)
+    return labels
+
+
+def infer_result(
+    traces: list[EpisodeTrace],
+    config: DiscoveryConfig,
+    behavior: str = "",
+    final_samples: int = 5,
+) -> ModuleSpec | None:
+    """The result region of `behavior` as a spec (all variables ``reach``), or None.
+
+    The space is chosen with the last `final_samples` samples as labels; the region of each
+    chosen variable is then centred on the median of each demonstration's *last* sample and wide
+    enough for `config.tolerance_quantile` of them (a variable never seen there is left out): a
+    result is where the demonstrations end, all of it, not only its most common bin (a shot ends
+    anywhere across a 2 m goal mouth)."""
+    config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
+    labels = final_labels(traces, final_samples)
+    chosen = choose(score_spaces(traces, labels, config), config)
+    if chosen is None:
+        return None
+    final = np.stack([t.features[-1] for t in traces])
+    everywhere = np.concatenate([t.features for t in traces])
+    variables = []
+    for name in chosen.space:
+        col = feature_index(name)
+        values = final[:, col][np.isfinite(final[:, col])]
+        if values.size == 0:  # never seen at the very end: no region can be placed
+            continue
+        scale = value_scale(everywhere[:, col])
+        variables.append(
+            goal_region(name, "reach", values, scale, config.tolerance_quantile, np.nan)
+        )
+    if not variables:
+        return None
+    return ModuleSpec(
+        name=RESULT_NAME,
+        variables=tuple(variables),
+        behavior=behavior,
+        information=round(chosen.corrected, 6),
+        recurrence=round(chosen.recurrence, 4),
+        thresholds={
+            "final_samples": final_samples,
+            "tolerance_quantile": config.tolerance_quantile,
+        },
+        episodes=len(traces),
+    )

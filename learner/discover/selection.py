@@ -1,0 +1,240 @@
+"""Which state space and goal explain where attention peaks (paper III-E), one module at a time.
+
+For every candidate space (all subsets of 1 to 3 candidate variables, `learner.discover.binning`)
+the observer builds H1 (visits per bin, over every watched sample) and H2 (remarkable samples per
+bin) and scores the space by the mutual information between "remarkable" and "in bin x", corrected
+for chance (`learner.discover.information`). The best space becomes a module whose goal is the bin
+reached in the most demonstrations (2. below). Three engineering choices make this robust; each is
+documented with its measured effect in docs/method.md:
+
+1. **Achievement.** A remarkable sample counts for a space only when its bin *in that space*
+   changed within the last attention window and is still the same half a window later: the
+   demonstrator has just arrived there and stays (a state passed through is not a goal). Without
+   it, every remarkable point while the demonstrator stays at the ball (the end of the turn, the
+   kick) would also vote for "at the ball", the goal of the approach, and the turn's own goal
+   would never stand out. It is the option view of a module: a segment *reaches* its goal.
+2. **Recurrence.** The goal bin is the one reached in the most *distinct demonstrations*
+   (ties: most samples), and a module is only made when that share clears `min_recurrence`: a
+   goal is what the demonstrations have in common, not what one of them did often.
+3. **One module at a time, its events explained away.** After a module is made, the remarkable
+   samples of the events that reached its goal (every remarkable sample within one window of one
+   that reached it) stop counting, and the next space is chosen from what is left, as a learned
+   module suppresses a later behaviour's attention (`learner.observe.suppression`). Discovery stops
+   when no space clears `min_information`.
+
+A smaller space wins when it scores within `smaller_within` of the best: the paper's Table I
+spaces have two or three variables and a fourth would only fit noise.
+
+**Online.** `OnlineDiscovery` takes the episodes one at a time as the observer watches them:
+each episode's counts go into every candidate space's histograms once
+(`learner.discover.histograms`), so the observer can say after every episode whether a new module
+is warranted yet; `discover` is the same over a finished set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from learner.discover.binning import CandidateSpaces
+from learner.discover.config import DiscoveryConfig
+from learner.discover.goals import WatchedSamples, make_spec
+from learner.discover.histograms import EpisodeBins, SpaceHistograms, SpaceScore
+from learner.discover.information import surrogate_shifts
+from learner.discover.spec import ModuleSpec
+from learner.observe.suppression import ValueModule
+from learner.observe.watcher import EpisodeTrace, WatchConfig
+
+
+@dataclass
+class Round:
+    """One selection: every space's score and the module it made (or None)."""
+
+    scores: list[SpaceScore]
+    chosen: SpaceScore | None
+    spec: ModuleSpec | None
+    remarkable_share: float
+
+
+@dataclass
+class DiscoveryResult:
+    specs: list[ModuleSpec]
+    rounds: list[Round] = field(default_factory=list)
+
+
+def score_spaces(
+    traces: list[EpisodeTrace], labels: list[np.ndarray], config: DiscoveryConfig
+) -> list[SpaceScore]:
+    """Score every candidate space against the labels (one bool array per trace), each label
+    counting wherever the space is observed, without the achievement test (the result of a
+    behaviour, `learner.discover.outcome`; modules are scored by `OnlineDiscovery`)."""
+    spaces = CandidateSpaces(config.variables, config.max_size)
+    histograms = SpaceHistograms(spaces, config.surrogates)
+    rng = np.random.default_rng(config.seed)
+    for trace, y in zip(traces, labels, strict=True):
+        episode = EpisodeBins(trace, spaces, window=None)
+        histograms.add(episode, y, surrogate_shifts(len(trace), config.surrogates, rng))
+    return histograms.scores(config.spread)
+
+
+def choose(scores: list[SpaceScore], config: DiscoveryConfig) -> SpaceScore | None:
+    """The best space, preferring fewer variables within `smaller_within`; None when nothing
+    clears the information and recurrence thresholds."""
+    eligible = [
+        s
+        for s in scores
+        if s.corrected >= config.min_information and s.recurrence >= config.min_recurrence
+    ]
+    if not eligible:
+        return None
+    best = max(s.corrected for s in eligible)
+    close = [s for s in eligible if s.corrected >= (1.0 - config.smaller_within) * best]
+    return min(close, key=lambda s: (len(s.space), -s.corrected))
+
+
+def _explained(
+    space_index: int, goal_bin: int, episode: EpisodeBins, labels: np.ndarray, window: int
+) -> np.ndarray:
+    """One episode's remarkable samples of the events that reached the chosen goal: every
+    remarkable sample within one window of one that reached it."""
+    hits = labels & episode.countable[space_index] & (episode.joint[space_index] == goal_bin)
+    near = hits.copy()
+    for d in range(1, window + 1):
+        near[d:] |= hits[:-d]
+        near[:-d] |= hits[d:]
+    return near & labels
+
+
+def _first_valid(
+    scores: list[SpaceScore],
+    data: WatchedSamples,
+    remarkable: np.ndarray,
+    watch: WatchConfig,
+    config: DiscoveryConfig,
+    name: str,
+    behavior: str,
+) -> tuple[SpaceScore | None, ModuleSpec | None]:
+    """The chosen space and its spec, skipping spaces in which no variable was *reached*
+    (every variable arbitrary: nothing for a module to achieve)."""
+    remaining = list(scores)
+    while True:
+        chosen = choose(remaining, config)
+        if chosen is None:
+            return None, None
+        try:
+            return chosen, make_spec(chosen, data, remarkable, watch, config, name, behavior)
+        except ValueError:
+            remaining.remove(chosen)
+
+
+@dataclass
+class _RoundState:
+    """One round's labels and histograms, valid while the earlier rounds' choices (`key`: their
+    spaces and goal bins) stay what they were."""
+
+    key: tuple[tuple[tuple[str, ...], int], ...]
+    histograms: SpaceHistograms
+    labels: list[np.ndarray] = field(default_factory=list)
+
+
+class OnlineDiscovery:
+    """Discovery while the observer watches. `add` each episode as it ends: its bins, labels and
+    surrogate offsets are computed and counted once. `result()` gives exactly what `discover`
+    gives on the episodes so far, at the cost of the scoring plus the new episodes' counts: a
+    later round's histograms (after a module explained its events away) are kept while the
+    earlier rounds choose what they chose before, and recounted over every episode only when
+    one of those choices changes."""
+
+    def __init__(
+        self,
+        watch: WatchConfig,
+        config: DiscoveryConfig,
+        existing: list[ValueModule] | None = None,
+        behavior: str = "",
+        first_index: int = 1,
+    ):
+        self.watch, self.config = watch, config
+        self.behavior, self.first_index = behavior, first_index
+        self._modules = list(existing or [])
+        self._spaces = CandidateSpaces(config.variables, config.max_size)
+        self._rng = np.random.default_rng(config.seed)
+        self._episodes: list[EpisodeBins] = []
+        self._shifts: list[np.ndarray] = []
+        self._remarkable: list[np.ndarray] = []
+        self._rounds: list[_RoundState] = []
+
+    def __len__(self) -> int:
+        return len(self._episodes)
+
+    def add(self, trace: EpisodeTrace) -> None:
+        """Take in one watched episode (its remarkable samples under the fixed repertoire)."""
+        window = self.watch.attention.window
+        self._episodes.append(EpisodeBins(trace, self._spaces, window))
+        self._shifts.append(surrogate_shifts(len(trace), self.config.surrogates, self._rng))
+        self._remarkable.append(trace.remarkable(self._modules, self.watch))
+
+    def result(self) -> DiscoveryResult:
+        """The new modules warranted by the episodes so far, one round per module."""
+        if not self._episodes:
+            raise ValueError("discovery needs at least one watched episode, got none")
+        data = WatchedSamples(self._episodes, self._spaces)
+        result = DiscoveryResult(specs=[])
+        key: tuple = ()
+        previous = None
+        while len(result.specs) < self.config.max_modules:
+            state = self._round(len(result.specs), key, previous)
+            labels = np.concatenate(state.labels)
+            scores = state.histograms.scores(self.config.spread)
+            name = f"LM{self.first_index + len(result.specs)}"
+            chosen, spec = _first_valid(
+                scores, data, labels, self.watch, self.config, name, self.behavior
+            )
+            result.rounds.append(Round(scores, chosen, spec, float(np.mean(labels))))
+            if spec is None:
+                break
+            result.specs.append(spec)
+            key = (*key, (chosen.space, chosen.goal_bin))
+            previous = state
+        return result
+
+    def _round(self, index: int, key: tuple, previous: _RoundState | None) -> _RoundState:
+        """Round `index` (after the choices `key`), brought up to date with every episode."""
+        if index < len(self._rounds) and self._rounds[index].key == key:
+            state = self._rounds[index]
+        else:
+            state = _RoundState(key, SpaceHistograms(self._spaces, self.config.surrogates))
+            del self._rounds[index:]
+            self._rounds.append(state)
+        for i in range(len(state.labels), len(self._episodes)):
+            if previous is None:
+                labels = self._remarkable[i]
+            else:
+                space, goal = key[-1]
+                before = previous.labels[i]
+                labels = before & ~_explained(
+                    self._spaces.index(space),
+                    goal,
+                    self._episodes[i],
+                    before,
+                    self.watch.attention.window,
+                )
+            state.labels.append(labels)
+            state.histograms.add(self._episodes[i], labels, self._shifts[i])
+        return state
+
+
+def discover(
+    traces: list[EpisodeTrace],
+    watch: WatchConfig,
+    config: DiscoveryConfig,
+    existing: list[ValueModule] | None = None,
+    behavior: str = "",
+    first_index: int = 1,
+) -> DiscoveryResult:
+    """Find new modules in the watched `traces`, given the `existing` repertoire (all at once;
+    `OnlineDiscovery` is the same, one episode at a time)."""
+    online = OnlineDiscovery(watch, config, existing, behavior, first_index)
+    for trace in traces:
+        online.add(trace)
+    return online.result()

@@ -1,0 +1,171 @@
+"""A behaviour module's specification: plain data saying *what* the module achieves.
+
+A spec names its state space (feature variables) and the goal state in it. Each variable has a
+role: ``reach`` (the demonstrations changed it on the way into the goal: centre and tolerance),
+``keep`` (it belongs to the goal but the demonstrations held it there all along, as the turn
+keeps the ball at the kicker: centre and tolerance) or ``any`` (it belongs to the space, the
+policy sees it, but its goal value does not matter: Table I's "distance to ball: arbitrary").
+The goal region is every ``reach`` and ``keep`` variable within tolerance. The spec also says
+how it was found (information, the
+thresholds used, the demonstrations, the behaviour). A trained module is a spec plus weights
+(`learner.act.modules`). Until a module is trained, `proxy_value` stands in for its state value in
+the suppression of attention: exp(-normalised distance to the goal region), which rises wherever
+a learned value would (it is what the reward of the module pays for).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from learner.observe.features import ANGULAR, feature_index
+from msl_env import wrap_angle
+
+SPEC_VERSION = 1
+
+
+ROLES = ("reach", "keep", "any")
+
+
+@dataclass(frozen=True)
+class VariableGoal:
+    """One variable of a module's state space and its goal."""
+
+    name: str
+    role: str
+    """``reach``, ``keep`` or ``any`` (see the module docstring)."""
+    centre: float | None
+    """Goal value (SI units); None for ``any``."""
+    tolerance: float | None
+    """Half-width of the goal region around `centre`; None for ``any``."""
+    scale: float
+    """Typical spread of the variable while watching (normalises the proxy value and inputs)."""
+
+    @property
+    def arbitrary(self) -> bool:
+        return self.role == "any"
+
+    def __post_init__(self) -> None:
+        feature_index(self.name)
+        if self.role not in ROLES:
+            raise ValueError(f"{self.name}: role must be one of {ROLES}, got {self.role!r}")
+        if (self.centre is None) != self.arbitrary or (self.tolerance is None) != self.arbitrary:
+            raise ValueError(
+                f"{self.name}: centre and tolerance are set exactly unless role is 'any'"
+            )
+        if self.tolerance is not None and not self.tolerance > 0:
+            raise ValueError(f"{self.name}: tolerance must be > 0, got {self.tolerance}")
+        if not self.scale > 0:
+            raise ValueError(f"{self.name}: scale must be > 0, got {self.scale}")
+
+    def error(self, values: np.ndarray) -> np.ndarray:
+        """Signed distance of `values` from the goal centre (wrapped for angles)."""
+        d = np.asarray(values, dtype=float) - self.centre
+        return wrap_angle(d) if self.name in ANGULAR else d
+
+
+@dataclass(frozen=True)
+class ModuleSpec:
+    name: str
+    variables: tuple[VariableGoal, ...]
+    behavior: str = ""
+    information: float = 0.0
+    """Bias-corrected mutual information (nats) that selected this space."""
+    recurrence: float = 0.0
+    """Share of the watched demonstrations that reached this goal at a remarkable point."""
+    thresholds: dict[str, float] = field(default_factory=dict)
+    """Thresholds used in the discovery (attention, information, recurrence)."""
+    episodes: int = 0
+    """Number of demonstrations watched when the module was made."""
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.variables:
+            raise ValueError(f"module {self.name!r} has no variables")
+        if not any(v.role == "reach" for v in self.variables):
+            raise ValueError(f"module {self.name!r} reaches nothing: no variable has role 'reach'")
+
+    @property
+    def variable_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def columns(self) -> list[int]:
+        return [feature_index(v.name) for v in self.variables]
+
+    def in_goal(self, features: np.ndarray) -> np.ndarray:
+        """(T,) bool: every non-arbitrary variable within tolerance (False where unobserved)."""
+        f = np.atleast_2d(np.asarray(features, dtype=float))
+        ok = np.ones(len(f), dtype=bool)
+        for v, col in zip(self.variables, self.columns, strict=True):
+            if v.arbitrary:
+                continue
+            with np.errstate(invalid="ignore"):
+                ok &= np.abs(v.error(f[:, col])) <= v.tolerance
+        return ok
+
+    def goal_distance(
+        self, features: np.ndarray, roles: tuple[str, ...] = ("reach", "keep")
+    ) -> np.ndarray:
+        """(T,) normalised distance to the goal region: sum over the variables with `roles` of
+        max(0, |error| - tolerance) / scale; NaN where unobserved."""
+        f = np.atleast_2d(np.asarray(features, dtype=float))
+        total = np.zeros(len(f))
+        for v, col in zip(self.variables, self.columns, strict=True):
+            if v.role in roles:
+                total += np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0) / v.scale
+        return total
+
+    def proxy_value(self, features: np.ndarray) -> np.ndarray:
+        """Stand-in state value of an untrained module, in (0, 1] like a learned one normalised
+        (`learner.act.modules.BehaviorModule.value`): exp(-distance to the goal in the *reached*
+        variables), what the module makes progress in (kept ones hold all along)."""
+        return np.exp(-self.goal_distance(features, ("reach",)))
+
+    # the ValueModule protocol of learner.observe.suppression
+    def value(self, features: np.ndarray) -> np.ndarray:
+        return self.proxy_value(features)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"spec_version": SPEC_VERSION, **asdict(self)}
+
+    def to_json(self) -> str:
+        """Standard JSON: NaN (an unseen variable in `provenance["starts"]`) is written null."""
+        return json.dumps(_nan_to_none(self.to_dict()), indent=2, allow_nan=False)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ModuleSpec:
+        data = dict(data)
+        version = data.pop("spec_version", None)
+        if type(version) is not int or version != SPEC_VERSION:
+            raise ValueError(
+                f"module spec version {version!r} is not {SPEC_VERSION} (this package's)"
+            )
+        try:
+            variables = tuple(VariableGoal(**v) for v in data.pop("variables"))
+            return cls(variables=variables, **data)
+        except (KeyError, TypeError) as err:
+            raise ValueError(f"not a module spec: {err}") from err
+
+    @classmethod
+    def from_json(cls, text: str) -> ModuleSpec:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"module spec is not valid JSON: {err}") from err
+        if not isinstance(data, dict):
+            raise ValueError("module spec JSON must be an object")
+        return cls.from_dict(data)
+
+
+def _nan_to_none(value: Any) -> Any:
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_nan_to_none(v) for v in value]
+    return value

@@ -1,0 +1,150 @@
+"""How noisy each demonstrator-centric variable is, sample by sample, from the observer's camera.
+
+The attention model compares a local linear fit's residual variance with the variable's noise
+(`learner.observe.attention`), so it needs the noise level. A single global level per variable is
+wrong here: the noise of a derived variable depends on the geometry. The angle from the demonstrator
+to the ball is the direction of a 0.4 m vector when the demonstrator is at the ball, but of a 3 m
+vector during its approach, so the same camera noise makes it 7 times noisier at contact. A global
+scale then leaves the reliability hovering in its sensitive range during contact, and its chi-square
+fluctuations read as attention.
+
+The observer knows its own camera (`msl_env.SensorConfig`: distance and bearing noise growing with
+range, heading noise), so it propagates that model through the feature computation by first-order
+error propagation, with the exact derivative of every variable (a distance or a bearing between
+object centres, `_RELATIONS`) with respect to every camera reading it uses, vectorised over the
+samples (central finite differences through the feature code, which this replaced, agree to 1.5e-6
+and cost 3.5 times as much). ``ball_speed`` comes from a smoothed finite difference of the ball
+position; its std follows from the position noise and the smoothing. A global per-variable
+calibration factor, the median ratio of the actual second differences to the predicted noise
+(`learner.observe.noise_scale.robust_noise_std` with a reference), absorbs what the first-order
+model misses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from learner.observe.features import FEATURES, Geometry
+from msl_env import SensorConfig, observation_layout
+from msl_env.tracking import DEFAULT_SMOOTHING
+
+_RELATIONAL = len(FEATURES) - 1
+
+
+@dataclass(frozen=True)
+class CameraNoise:
+    """The observer's model of its own camera: std = base + per_m x (centre distance)."""
+
+    distance: float = 0.005
+    distance_per_m: float = 0.005
+    bearing: float = 0.005
+    bearing_per_m: float = 0.0
+    heading: float = 0.015
+
+    @classmethod
+    def from_sensor(cls, sensor: SensorConfig) -> CameraNoise:
+        if not sensor.noise:
+            return cls(1e-4, 0.0, 1e-4, 0.0, 1e-4)  # a noiseless camera still has a resolution
+        return cls(
+            sensor.distance_noise,
+            sensor.distance_noise_per_m,
+            sensor.bearing_noise,
+            sensor.bearing_noise_per_m,
+            sensor.heading_noise,
+        )
+
+
+_RELATIONS: dict[str, tuple[tuple[str, str, str, float], ...]] = {
+    "ball_distance": (("distance", "ball", "subject", 1.0),),
+    "ball_angle": (("bearing", "ball", "subject", 1.0),),
+    "receiver_distance": (("distance", "receiver", "subject", 1.0),),
+    "receiver_angle": (("bearing", "receiver", "subject", 1.0),),
+    "ball_receiver_angle": (
+        ("bearing", "receiver", "subject", 1.0),
+        ("bearing", "ball", "subject", -1.0),
+    ),
+    "ball_receiver_distance": (("distance", "receiver", "ball", 1.0),),
+    "goal_distance": (("distance", "goal", "subject", 1.0),),
+    "goal_angle": (("bearing", "goal", "subject", 1.0),),
+    "ball_goal_angle": (
+        ("bearing", "goal", "subject", 1.0),
+        ("bearing", "ball", "subject", -1.0),
+    ),
+    "ball_goal_distance": (("distance", "goal", "ball", 1.0),),
+}
+"""Each relational feature as a signed sum of terms (kind, to, from): the distance between two
+object centres, or the bearing of one seen from the subject (in the subject's frame). Offsets
+(surface radii) do not change a derivative. `tests/learner/observe/test_feature_noise.py` checks the
+result against central finite differences through `learner.observe.features.relational_features`, so
+a feature changed there without its relation here fails."""
+
+
+def feature_noise_std(
+    observations: np.ndarray,
+    camera: CameraNoise,
+    subject: str = "passer",
+    receiver: str = "receiver",
+    geometry: Geometry | None = None,
+    smoothing: float = DEFAULT_SMOOTHING,
+) -> np.ndarray:
+    """(T, len(FEATURES)) predicted noise std of every variable of `subject`, per sample; NaN
+    where the variable itself is undefined (an object unseen).
+
+    First-order propagation with exact derivatives: an object seen at centre X = (d + offset)
+    e^(i b) moves by e^(i b) per metre of distance reading and by i X per radian of bearing; a
+    distance |P - Q| changes by Re(conj(w) dw) / |w| and a bearing arg(w) by Im(dw / w), with
+    w = P - Q; the subject's heading reading turns every bearing by -1 per radian."""
+    geometry = geometry or Geometry()
+    obs = np.asarray(observations, dtype=float)
+    if obs.ndim != 2:
+        raise ValueError(f"observations must be (T, D), got shape {obs.shape}")
+    get = observation_layout("observer").decode(obs)
+    r, rb = geometry.robot_radius, geometry.ball_radius
+    centre, moves = {}, {}  # per object: centre, and (shift per unit reading, reading std) pairs
+    for role, obj, offset in (
+        ("ball", "ball", r + rb),
+        ("subject", subject, 2 * r),
+        ("receiver", receiver, 2 * r),
+        ("goal", "opponent_goal", r),
+    ):
+        distance = get[f"{obj}.distance"] + offset
+        z = distance * np.exp(1j * get[f"{obj}.bearing"])
+        centre[role] = np.where(get[f"{obj}.visible"] > 0.5, z, np.nan + 0j)
+        moves[role] = (
+            (z / distance, camera.distance + camera.distance_per_m * distance),
+            (1j * z, camera.bearing + camera.bearing_per_m * distance),
+        )
+    out = np.empty((len(obs), len(FEATURES)))
+    for col, name in enumerate(FEATURES[:_RELATIONAL]):
+        gradient = {role: 0j for term in _RELATIONS[name] for role in term[1:3]}
+        turn = 0.0  # derivative with respect to the subject's heading reading
+        for kind, to, origin, sign in _RELATIONS[name]:
+            w = centre[to] - centre[origin]
+            with np.errstate(invalid="ignore", divide="ignore"):  # unseen: NaN, as the feature
+                g = w / np.abs(w) if kind == "distance" else 1j * w / np.abs(w) ** 2
+            gradient[to] = gradient[to] + sign * g
+            gradient[origin] = gradient[origin] - sign * g
+            turn -= sign if kind == "bearing" else 0.0
+        variance = (turn * camera.heading) ** 2
+        for role, g in gradient.items():
+            for shift, std in moves[role]:
+                variance = variance + (np.real(np.conj(g) * shift) * std) ** 2
+        out[:, col] = np.sqrt(variance)
+    out[:, -1] = _ball_speed_std(obs, camera, geometry, smoothing)
+    return out
+
+
+def _ball_speed_std(
+    obs: np.ndarray, camera: CameraNoise, geometry: Geometry, smoothing: float
+) -> np.ndarray:
+    """Std of the smoothed finite-difference ball speed: position noise (radial and tangential)
+    times sqrt(2) / dt for a difference, times sqrt(a / (2 - a)) for exponential smoothing."""
+    layout = observation_layout("observer")
+    centre = obs[:, layout.index("ball.distance")] + geometry.robot_radius + geometry.ball_radius
+    radial = camera.distance + camera.distance_per_m * centre
+    tangential = centre * (camera.bearing + camera.bearing_per_m * centre)
+    position = np.hypot(radial, tangential)
+    std = position * np.sqrt(2.0) / geometry.dt * np.sqrt(smoothing / (2.0 - smoothing))
+    return np.where(obs[:, layout.index("ball.visible")] > 0.5, std, np.nan)

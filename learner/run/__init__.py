@@ -1,0 +1,15 @@
+"""The learning loop as one job: its configuration, its stages and its run folder.
+
+=================  ============================================================================
+`config`           `RunConfig`: every section of the method, saved with the run
+`storage`          `RunFolder`: the run folder's one owner, and its ledger of finished stages
+`stages`           record, discover, train, integrate, media: one behaviour
+`loop`             `run`: every behaviour in turn, resumable
+=================  ============================================================================
+"""
+
+from learner.run.config import RunConfig
+from learner.run.loop import run
+from learner.run.storage import RunFolder
+
+__all__ = ["RunConfig", "RunFolder", "run"]

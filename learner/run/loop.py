@@ -1,0 +1,43 @@
+"""The online learning loop: one behaviour after another, each reusing what came before.
+
+For each behaviour in `RunConfig.behaviors` (default: pass, then shoot) the stages of
+`learner.run.stages` run in turn (record, discover, train, integrate, media), the next behaviour
+starting with the grown repertoire. Everything lands in the run folder (`learner.run.storage`);
+`run(resume=True)` (``msl-learn run --resume RUN``) skips the stages its ledger marks done. The
+report (`learner.report.write_report`) is written from the finished folder.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from learner import seeds
+from learner.act.training import one_thread
+from learner.run.config import RunConfig
+from learner.run.stages import BehaviorStages
+from learner.run.storage import RunFolder
+from msl_env import SoccerConfig
+
+
+def run(root: str | Path, config: RunConfig | None = None, resume: bool = False) -> dict:
+    """Run (or resume) the whole loop into `root`; returns the summary."""
+    folder = RunFolder(root)
+    if resume:
+        config = RunConfig.from_dict(folder.read_json("config.json"))
+    elif folder.done():
+        raise ValueError(f"{folder.root} already holds a run; use --resume or another folder")
+    config = config or RunConfig()
+    folder.write_json(config.to_dict(), "config.json")
+    env_config = SoccerConfig()
+    summary = (resume and folder.read_json_if_any("summary.json")) or {}
+    summary.setdefault("behaviors", {})
+    with one_thread():
+        for index, behavior in enumerate(config.behaviors):
+            started = time.perf_counter()
+            seed = config.seed + seeds.BEHAVIOR_STRIDE * index
+            stages = BehaviorStages(folder, config, env_config, behavior, seed)
+            summary["behaviors"][behavior] = stages.run()
+            summary["seconds"] = summary.get("seconds", 0.0) + time.perf_counter() - started
+            folder.write_json(summary, "summary.json")
+    return summary

@@ -1,0 +1,243 @@
+"""The stages of acquiring one behaviour, each resumable: record, discover, train, integrate,
+media.
+
+1. **record** the demonstrations (the scripted cast, or a user's demonstrator);
+2. **discover**: watch them online (`learner.discover.watching.watch`: attention suppressed by
+   the modules already in the repertoire, a decision after every episode); the new modules
+   are the last decision's; the behaviour's result is inferred (`learner.discover.outcome`);
+3. **train** each new module by DQN in the observer's body (`learner.act.training`), into the
+   repertoire;
+4. **integrate**: train the options hierarchy over *every* module of the repertoire and the
+   kick (`learner.act.hierarchy`), evaluate it, and store it;
+5. **media**: GIFs of the new modules and of the integrated behaviour.
+
+Each stage writes its outputs atomically into the run folder (`learner.run.storage`) and is
+recorded in its ledger when done, so a resumed run skips it; module training also resumes
+mid-way from its checkpoint.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict
+
+from tqdm import tqdm
+
+from demonstrators import DemonstrationSet, record
+from learner import seeds
+from learner.act.hierarchy import Hierarchy, load_hierarchy, save_hierarchy
+from learner.act.modules import evaluate, load_module, load_modules, save_module
+from learner.act.options import OptionsTask
+from learner.act.primitives import DECISION_REPEAT
+from learner.act.recording import hierarchy_frames, module_frames
+from learner.act.training import train_module
+from learner.discover.observed_starts import with_observed_starts
+from learner.discover.outcome import infer_result
+from learner.discover.segmentation import score_set
+from learner.discover.spec import ModuleSpec
+from learner.discover.watching import discovery_summary, stable_since, watch
+from learner.observe.feature_noise import CameraNoise
+from learner.observe.watcher import EpisodeTrace
+from learner.run.config import RunConfig
+from learner.run.storage import RunFolder
+from msl_env import SoccerConfig
+from msl_env.files import atomic_write_text
+from msl_env.video import save_gif
+
+
+def _bar(total: int, desc: str) -> tqdm:
+    return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True)
+
+
+class BehaviorStages:
+    """The stages of one behaviour; each is skipped when the ledger says it is done."""
+
+    def __init__(
+        self,
+        folder: RunFolder,
+        config: RunConfig,
+        env_config: SoccerConfig,
+        behavior: str,
+        seed: int,
+    ):
+        self.folder, self.config, self.env_config = folder, config, env_config
+        self.behavior, self.seed = behavior, seed
+
+    def _once(self, stage: str, work: Callable[[], None]) -> None:
+        name = f"{self.behavior}:{stage}"
+        if name not in self.folder.done():
+            work()
+            self.folder.mark(name)
+
+    def run(self) -> dict:
+        """Every stage in turn; returns the behaviour's entry of the run summary."""
+        self._once("record", self.record)
+        dataset = DemonstrationSet.load(self.folder.demos(self.behavior))
+        self._once("discover", lambda: self.discover(dataset))
+        disc = self.folder.discovery(self.behavior)
+        modules = {}
+        for k, name in enumerate(disc["new"]):
+            self._once(f"train:{name}", lambda name=name, k=k: self.train(name, k))
+            modules[name] = self.folder.training(name)["evaluation"]
+        self._once("hierarchy", lambda: self.integrate(dataset))
+        if self.config.media:
+            self._once("media", lambda: self.media(disc["new"]))
+        return {
+            "discovery": {k: disc[k] for k in ("existing", "new", "stable_since_episode")},
+            "modules": modules,
+            "hierarchy": self.folder.hierarchy(self.behavior)["evaluation"],
+            "training_env_steps": self._acquisition_steps(disc["new"]),
+        }
+
+    # ------------------------------------------------------------------------------- stages
+    def record(self) -> None:
+        with _bar(self.config.episodes, f"record {self.behavior}") as bar:
+            dataset = record(
+                self.behavior,
+                self.config.episodes,
+                seed=self.seed,
+                demonstrator=self.config.demonstrator,
+                on_episode=lambda _: bar.update(),
+            )
+        dataset.save(self.folder.demos(self.behavior))
+
+    def discover(self, dataset: DemonstrationSet) -> None:
+        config, folder = self.config, self.folder
+        existing = load_modules(folder.repertoire)
+        camera = CameraNoise.from_sensor(self.env_config.sensor)
+        with _bar(dataset.n_episodes, f"watch {self.behavior}") as bar:
+            watched = watch(
+                dataset,
+                existing,
+                config.watch,
+                config.discovery,
+                camera,
+                len(existing) + 1,
+                on_episode=lambda _: bar.update(),
+            )
+        result = infer_result(watched.traces, config.discovery, self.behavior)
+        if result is None:
+            raise ValueError(f"no common result found in the {self.behavior!r} demonstrations")
+        specs = with_observed_starts(watched.traces, watched.found.specs, config.watch)
+        for spec in specs:
+            atomic_write_text(folder.spec(spec.name), spec.to_json())
+        atomic_write_text(folder.result(self.behavior), result.to_json())
+        summary = {
+            "behavior": self.behavior,
+            "existing": [m.name for m in existing],
+            "new": [s.name for s in specs],
+            "rounds": discovery_summary(watched.found),
+            "online": watched.decisions,
+            "stable_since_episode": stable_since(watched.decisions),
+            "result": result.to_dict(),
+            "segmentation": score_set(dataset, watched.traces, existing, config.watch),
+        }
+        folder.write_json(summary, "discovery", f"{self.behavior}.json")
+        self._save_traces(watched.traces, existing)
+
+    def train(self, name: str, index: int) -> None:
+        config, folder = self.config, self.folder
+        spec = ModuleSpec.from_json(folder.spec(name).read_text())
+        with _bar(config.dqn.frames, f"train {name}") as bar:
+            module = train_module(
+                spec,
+                config.dqn,
+                config.practice,
+                self.env_config,
+                seed=self.seed + index,
+                checkpoint=folder.checkpoint(name),
+                on_progress=bar.update,
+            )
+        evaluation = evaluate(
+            module,
+            config.eval_trials,
+            seed=seeds.MODULE_EVALUATION + self.seed,
+            practice=config.practice,
+            env_config=self.env_config,
+        )
+        save_module(folder.repertoire, module, evaluation)
+        folder.write_json(
+            {
+                "stats": asdict(module.stats),
+                "evaluation": evaluation,
+                "env_steps": module.stats.frames * DECISION_REPEAT,
+            },
+            "training",
+            f"{name}.json",
+        )
+
+    def integrate(self, dataset: DemonstrationSet) -> None:
+        """Train the hierarchy over every learned module; the other robots play the parts they
+        played in the demonstrations."""
+        config, folder = self.config, self.folder
+        modules = load_modules(folder.repertoire)
+        result = ModuleSpec.from_json(folder.result(self.behavior).read_text())
+        partners = {
+            a: p for a, p in dataset.metadata["policies"].items() if a not in ("passer", "observer")
+        }
+        task = OptionsTask(
+            modules,
+            result,
+            dataset.metadata["scenario"],
+            config.hierarchy,
+            self.env_config,
+            partners=partners,
+        )
+        hierarchy = Hierarchy(task)
+        with _bar(config.hierarchy.episodes, f"integrate {self.behavior}") as bar:
+            hierarchy.train(
+                seed=self.seed,
+                on_episode=lambda _: bar.update(),
+                eval_every=max(config.hierarchy.episodes // 6, 1),
+            )
+        evaluation = hierarchy.evaluate(
+            config.eval_trials, seed=seeds.HIERARCHY_EVALUATION + self.seed
+        )
+        info = save_hierarchy(
+            folder.repertoire, self.behavior.upper(), hierarchy, result, evaluation, partners
+        )
+        folder.write_json(
+            {
+                "stats": asdict(hierarchy.stats),
+                "evaluation": evaluation,
+                "options": info["options"],
+            },
+            "hierarchy",
+            f"{self.behavior}.json",
+        )
+
+    def media(self, new_modules: list[str], tries: int = 5) -> None:
+        """``media/<module>.gif`` for the behaviour's new modules (from an observed start) and
+        ``media/<behavior>.gif`` (the integrated behaviour)."""
+        folder, config = self.folder, self.config
+        for name in new_modules:
+            module = load_module(folder.repertoire, name)
+            frames = module_frames(module, seed=config.seed, env_config=self.env_config)
+            save_gif(frames, folder.media(name), fps=10)
+        hierarchy = load_hierarchy(
+            folder.repertoire,
+            self.behavior.upper(),
+            load_modules(folder.repertoire),
+            config.hierarchy,
+            self.env_config,
+            "rgb_array",
+        )
+        frames = hierarchy_frames(hierarchy, seeds.MEDIA + config.seed, tries)
+        save_gif(frames[::2], folder.media(self.behavior), fps=10)
+
+    # ------------------------------------------------------------------------------ helpers
+    def _save_traces(self, traces: list[EpisodeTrace], existing: list) -> None:
+        """A_hat, A and remarkable samples of every watched episode, for the figures."""
+        watch_config = self.config.watch
+        arrays = {}
+        for i, t in enumerate(traces):
+            arrays[f"A_{i}"] = t.A
+            arrays[f"A_hat_{i}"] = t.suppressed(existing, watch_config)
+            arrays[f"remarkable_{i}"] = t.remarkable(existing, watch_config)
+        self.folder.write_arrays(self.folder.watched(self.behavior), arrays)
+
+    def _acquisition_steps(self, new_modules: list[str]) -> int:
+        """Env steps spent acquiring the behaviour: its new modules' practice plus its
+        hierarchy."""
+        steps = sum(self.folder.training(n)["env_steps"] for n in new_modules)
+        return int(steps + self.folder.hierarchy(self.behavior)["stats"]["env_steps"])

@@ -1,0 +1,113 @@
+"""The run folder: the one owner of its layout, and the ledger of finished stages.
+
+```
+RUN/
+  config.json            the RunConfig (every parameter)
+  state.json             finished stages (resume skips them)
+  summary.json           success rates, env steps, wall time
+  demos/<behavior>.npz   the recorded demonstrations (with ground truth)
+  watch/<behavior>.npz   A, A_hat and remarkable samples of every watched episode
+  discovery/<behavior>.json   every selection round, online decisions, the result
+  specs/<module>.json, specs/result_<behavior>.json   module specs and results
+  training/<module>.json learning curve and evaluation
+  hierarchy/<behavior>.json   curve, evaluation, options
+  repertoire/            modules and hierarchies (`learner.act.repertoire` layout)
+  checkpoints/<module>.pt     module training checkpoints
+  media/<name>.gif       modules and integrated behaviours
+  figures/*.png, report.md, report.html   (written by `learner.report`)
+```
+
+Every write is atomic (`msl_env.files`), so a killed run leaves each file complete or absent.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from learner.act.repertoire import Repertoire
+from msl_env.files import atomic_open, atomic_write_text
+
+
+class RunFolder:
+    """Paths, JSON files and the stage ledger of one run."""
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root)
+        self.repertoire = Repertoire(self.root / "repertoire")
+
+    # -------------------------------------------------------------------------------- paths
+    def path(self, *parts: str) -> Path:
+        """A path inside the run (its parent folder created)."""
+        p = self.root.joinpath(*parts)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        return p
+
+    def demos(self, behavior: str) -> Path:
+        return self.path("demos", f"{behavior}.npz")
+
+    def watched(self, behavior: str) -> Path:
+        return self.path("watch", f"{behavior}.npz")
+
+    def spec(self, name: str) -> Path:
+        return self.path("specs", f"{name}.json")
+
+    def result(self, behavior: str) -> Path:
+        return self.path("specs", f"result_{behavior}.json")
+
+    def checkpoint(self, module: str) -> Path:
+        return self.path("checkpoints", f"{module}.pt")
+
+    def media(self, name: str) -> Path:
+        return self.path("media", f"{name}.gif")
+
+    def figure(self, name: str) -> Path:
+        return self.path("figures", f"{name}.png")
+
+    # --------------------------------------------------------------------------- JSON files
+    def write_json(self, data: Any, *parts: str) -> None:
+        atomic_write_text(self.path(*parts), json.dumps(data, indent=2, default=_json_default))
+
+    def read_json(self, *parts: str) -> Any:
+        return json.loads(self.root.joinpath(*parts).read_text())
+
+    def read_json_if_any(self, *parts: str) -> Any:
+        """The JSON at `parts`, or None when the file is not there (yet)."""
+        path = self.root.joinpath(*parts)
+        return json.loads(path.read_text()) if path.exists() else None
+
+    def discovery(self, behavior: str) -> dict:
+        return self.read_json("discovery", f"{behavior}.json")
+
+    def training(self, module: str) -> dict:
+        return self.read_json("training", f"{module}.json")
+
+    def hierarchy(self, behavior: str) -> dict:
+        return self.read_json("hierarchy", f"{behavior}.json")
+
+    def write_arrays(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
+        with atomic_open(path) as fh:
+            np.savez_compressed(fh, **arrays)
+
+    # ------------------------------------------------------------------------------- ledger
+    def done(self) -> set[str]:
+        ledger = self.root / "state.json"
+        return set(json.loads(ledger.read_text())["done"]) if ledger.exists() else set()
+
+    def mark(self, stage: str) -> None:
+        done = sorted(self.done() | {stage})
+        atomic_write_text(self.root / "state.json", json.dumps({"done": done}, indent=2))
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if dataclasses.is_dataclass(value):
+        return dataclasses.asdict(value)
+    raise TypeError(f"cannot serialise {type(value).__name__}")

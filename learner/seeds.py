@@ -1,0 +1,22 @@
+"""Named seed streams: every random draw of a run derives from its one seed by these offsets.
+
+A run with seed s records behaviour number k from ``s + BEHAVIOR_STRIDE * k``; within a
+behaviour each stream below is offset from that seed, so evaluations never replay the starts
+that training saw and the learning curve compares every point on the same starts. The offsets
+are far apart so that no two streams overlap for any realistic number of attempts.
+"""
+
+BEHAVIOR_STRIDE = 1_000
+"""Seed distance between consecutive behaviours of one run."""
+MODULE_EVALUATION = 30_000
+"""The final evaluation of a module (random starts), from the behaviour's seed."""
+HIERARCHY_EVALUATION = 40_000
+"""The final evaluation of a hierarchy (scenario starts), from the behaviour's seed."""
+LEARNING_CURVE = 50_000
+"""A module's learning-curve points, from its training seed (the same starts at every point)."""
+MEDIA = 50_000
+"""The attempts rendered to GIFs, from the behaviour's seed."""
+VALUE_RANGE = 70_000
+"""The greedy attempts that calibrate a module's value range, from its training seed."""
+HIERARCHY_CURVE = 90_000
+"""A hierarchy's learning-curve points, plus the attempt number at which each is taken."""

@@ -1,0 +1,126 @@
+"""The options hierarchy: SMDP transitions as torchrl reads them, initiation sets, the kick, and
+the stored hierarchy (no training here; `tests/acceptance/test_learning.py` trains one)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from learner.act.hierarchy import (
+    Hierarchy,
+    OptionTransition,
+    _batch,
+    load_hierarchy,
+    save_hierarchy,
+)
+from learner.act.modules import BehaviorModule, _mlp
+from learner.act.options import HierarchyConfig, OptionsTask
+from learner.act.repertoire import Repertoire
+from learner.discover.spec import ModuleSpec, VariableGoal
+
+APPROACH = ModuleSpec(
+    "LM1",
+    (
+        VariableGoal("ball_distance", "reach", 0.04, 0.05, 1.0),
+        VariableGoal("ball_angle", "reach", 0.0, 0.17, 0.6),
+    ),
+)
+EVERYWHERE = ModuleSpec("LM9", (VariableGoal("ball_distance", "reach", 0.0, 100.0, 1.0),))
+RESULT = ModuleSpec("result", (VariableGoal("ball_goal_distance", "reach", 0.4, 0.4, 3.0),))
+
+
+def untrained(spec: ModuleSpec) -> BehaviorModule:
+    torch.manual_seed(0)
+    return BehaviorModule(spec, _mlp(spec, (8,)))
+
+
+@pytest.fixture
+def task():
+    task = OptionsTask(
+        [untrained(APPROACH), untrained(EVERYWHERE)], RESULT, "shoot", HierarchyConfig()
+    )
+    yield task
+    task.soccer.close()
+
+
+def test_transitions_discount_an_option_by_its_length_in_torchrl_td0() -> None:
+    """An option that ran k = 1 and k = 7 decisions: torchrl's TD(0) estimator reads our
+    ``steps_to_next_obs`` and bootstraps with gamma^k; a terminal transition does not bootstrap."""
+    from torchrl.objectives.value import TD0Estimator
+
+    state = np.zeros(3, np.float32)
+    mask = np.ones(4, bool)
+    rows = [
+        OptionTransition(state, 0, -0.1, state, False, False, 1, mask, mask),
+        OptionTransition(state, 1, -0.5, state, False, False, 7, mask, mask),
+        OptionTransition(state, 2, 1.0, state, True, False, 30, mask, mask),
+    ]
+    batch = _batch(rows)
+    assert batch["steps_to_next_obs"].flatten().tolist() == [1.0, 7.0, 30.0]
+    gamma = 0.9
+    next_value = torch.full((3, 1), 2.0)
+    target = TD0Estimator(gamma=gamma, value_network=None).value_estimate(
+        batch, next_value=next_value
+    )
+    expected = [-0.1 + gamma * 2.0, -0.5 + gamma**7 * 2.0, 1.0]
+    np.testing.assert_allclose(target.flatten().numpy(), expected, rtol=1e-6)
+
+
+def test_initiation_sets_mask_kicks_far_from_the_ball_and_modules_at_their_goal(task) -> None:
+    """At a shot's start the passer's place is 1.5-3.5 m from the ball: no kick is available;
+    the approach is; a module whose goal already holds (a goal spanning the field) is not."""
+    task.reset(seed=3)
+    mask = task.available()
+    names = task.option_names
+    assert mask[names.index("LM1")] and not mask[names.index("LM9")]
+    assert not mask[[n.startswith("kick@") for n in names]].any()
+
+
+def test_a_kick_outside_its_initiation_set_wastes_one_decision(task) -> None:
+    task.reset(seed=3)
+    kick = task.option_names.index("kick@1.00")
+    _, reward, terminated, truncated, decisions = task.step(kick)
+    assert (reward, terminated, truncated, decisions) == (-task.config.step_cost, False, False, 1)
+    assert not task.kicked and task.env_steps == 2
+
+
+def test_a_kick_with_the_ball_ahead_fires_and_ends_the_attempt() -> None:
+    """Ball 0.1 m straight ahead of the observer, facing the goal 4 m away: the kick option
+    lines up, fires at full power and watches until the ball is in the goal; the attempt ends,
+    scored both by the env and by the result region."""
+    task = OptionsTask([untrained(APPROACH)], RESULT, "shoot", HierarchyConfig())
+    task.reset(seed=0)
+    ball_x = 9.0 - 4.0
+    task._obs = task.soccer.reset(
+        seed=0,
+        options={
+            "scenario": "shoot",
+            "poses": {"observer": (ball_x - 0.46, 0.0, 0.0)},
+            "ball": (ball_x, 0.0),
+            "absent": ["passer"],
+        },
+    )[0]["observer"]
+    assert task.available()[task.option_names.index("kick@1.00")]
+    _, reward, terminated, _, decisions = task.step(task.option_names.index("kick@1.00"))
+    assert terminated and task.success and task.reached
+    assert reward == pytest.approx(1.0 - task.config.step_cost)
+    assert decisions > 1  # the wait for the ball counts as the option's duration
+    task.soccer.close()
+
+
+def test_a_stored_hierarchy_loads_with_the_same_options_and_values(tmp_path, task) -> None:
+    hierarchy = Hierarchy(task)
+    repertoire = Repertoire(tmp_path / "rep")
+    save_hierarchy(repertoire, "SHOOT", hierarchy, RESULT, {"successes": 0}, {})
+    loaded = load_hierarchy(repertoire, "SHOOT", task.modules, HierarchyConfig())
+    assert loaded.task.option_names == task.option_names
+    state = task.reset(seed=5)
+    with torch.no_grad():
+        assert torch.equal(
+            loaded.network(torch.from_numpy(state[None])),
+            hierarchy.network(torch.from_numpy(state[None])),
+        )
+    with pytest.raises(ValueError, match="needs modules"):
+        load_hierarchy(repertoire, "SHOOT", task.modules[:1], HierarchyConfig())
+    loaded.task.soccer.close()

@@ -1,0 +1,145 @@
+"""Tests of the per-episode accumulation of every candidate space's histograms
+(`learner.discover.histograms`): the sums over episodes equal one count over all of them, the
+achievement test, and bad labels."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from learner.discover.binning import CandidateSpaces
+from learner.discover.histograms import EpisodeBins, SpaceHistograms, reached
+from learner.discover.information import surrogate_shifts
+from learner.observe.features import ANGULAR, FEATURES
+from learner.observe.watcher import EpisodeTrace
+from tests.learner.discover.reference_counts import circular_surrogates, histograms
+
+SPACES = CandidateSpaces(("ball_distance", "ball_angle", "goal_angle", "receiver_distance"), 3)
+WINDOW = 6
+
+
+def random_trace(rng: np.random.Generator, length: int) -> EpisodeTrace:
+    """Random walks of every feature (angles wrapped, distances positive) with unseen gaps."""
+    steps = rng.normal(0.0, 0.15, (length, len(FEATURES)))
+    features = np.abs(np.cumsum(steps, axis=0) + rng.uniform(0.0, 3.0, len(FEATURES)))
+    for col, name in enumerate(FEATURES):
+        if name in ANGULAR:
+            features[:, col] = np.angle(np.exp(1j * (features[:, col] - 1.5)))
+    gap = int(rng.integers(0, length - 5))
+    features[gap : gap + 5, : len(FEATURES) // 2] = np.nan
+    zeros = np.zeros(length)
+    return EpisodeTrace(features, np.full_like(features, 0.02), np.ones_like(features), zeros,
+                        zeros.astype(bool), zeros.astype(bool))  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def episodes():
+    """Eight random episodes of 30-120 samples (one shorter than the achievement window) with
+    labels on a tenth of the samples."""
+    rng = np.random.default_rng(7)
+    lengths = [60, 120, 30, 8, 90, 45, 100, 75]
+    traces = [random_trace(rng, n) for n in lengths]
+    labels = [rng.random(n) < 0.1 for n in lengths]
+    return traces, labels
+
+
+def test_histograms_summed_over_episodes_equal_one_count_over_all(episodes) -> None:
+    """H1, H2, every surrogate's H2 and the distinct-episode counts of all 14 spaces, added one
+    episode at a time, equal one bincount over the concatenated samples, with surrogates rolled
+    per episode (`reference_counts`, the same generator), exactly; the counts are
+    not trivially empty."""
+    traces, labels = episodes
+    surrogates = 5
+    acc = SpaceHistograms(SPACES, surrogates)
+    rng = np.random.default_rng(3)
+    bins = [EpisodeBins(t, SPACES, WINDOW) for t in traces]
+    for episode, y in zip(bins, labels, strict=True):
+        acc.add(episode, y, surrogate_shifts(len(episode), surrogates, rng))
+    starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
+    all_labels = np.concatenate(labels)
+    shifted = circular_surrogates(all_labels, starts, surrogates, np.random.default_rng(3))
+    episode_of = np.repeat(np.arange(len(traces)), np.diff(starts))
+    assert len(SPACES.spaces) == 4 + 6 + 4
+    for s, space in enumerate(SPACES.spaces):
+        a, b = acc.offsets[s], acc.offsets[s + 1]
+        size = SPACES.size(space)
+        joint = np.concatenate([e.joint[s] for e in bins])
+        countable = np.concatenate([e.countable[s] for e in bins])
+        h1, h2 = histograms(joint, all_labels & countable, size)
+        assert np.array_equal(acc.h1[a:b], h1)
+        assert np.array_equal(acc.h2[a:b], h2)
+        for k in range(surrogates):
+            assert np.array_equal(
+                acc.chance_h2[k, a:b], histograms(joint, shifted[k] & countable, size)[1]
+            )
+        hit = all_labels & countable
+        pairs = np.unique(np.stack([joint[hit], episode_of[hit]]), axis=1)
+        assert np.array_equal(acc.distinct[a:b], np.bincount(pairs[0], minlength=size))
+    assert acc.h2.sum() > 20 and acc.chance_h2.sum() > 100
+    assert acc.episodes == len(traces)
+
+
+def test_a_bin_counts_as_reached_only_when_the_demonstrator_arrives_and_stays() -> None:
+    """Window 4 (half window 2): the arrival in bin 1 counts at the samples that differ from 4
+    samples earlier and are still the bin 2 samples later; passing through bin 2 does not, nor
+    an unobserved sample, nor bin 3 at 14 (2 samples later is unobserved); a (rows, T) array is
+    the same row by row."""
+    joint = np.array([0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 3, 3, 3, 3, -1, 3, 3])
+    got = reached(joint, 4)
+    assert np.flatnonzero(got).tolist() == [5, 6, 7, 8, 12, 13, 15]
+    assert not got[11]  # bin 2, left one sample later
+    stacked = reached(np.stack([joint, joint[::-1]]), 4)
+    assert np.array_equal(stacked[0], got)
+    assert np.array_equal(stacked[1], reached(joint[::-1], 4))
+    assert not reached(joint[:5], 4).any()  # shorter than window + half window
+
+
+def test_without_achievement_a_label_counts_wherever_the_space_is_observed(episodes) -> None:
+    traces, _ = episodes
+    plain = EpisodeBins(traces[0], SPACES, window=None)
+    strict = EpisodeBins(traces[0], SPACES, WINDOW)
+    assert np.array_equal(plain.countable, plain.joint >= 0)
+    assert (
+        strict.countable <= plain.countable
+    ).all() and strict.countable.sum() < plain.countable.sum()
+
+
+def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episodes) -> None:
+    """Labels of another episode's length, 0/1 integers (they would index, not mask) and an
+    episode without samples each fail with a message naming the value."""
+    traces, labels = episodes
+    acc = SpaceHistograms(SPACES, 2)
+    episode = EpisodeBins(traces[0], SPACES, WINDOW)
+    shifts = np.zeros(2, dtype=int)
+    with pytest.raises(ValueError, match=r"bool of shape \(60,\), got bool of shape \(120,\)"):
+        acc.add(episode, labels[1], shifts)
+    with pytest.raises(ValueError, match=r"got int64 of shape \(60,\)"):
+        acc.add(episode, labels[0].astype(np.int64), shifts)
+    empty = random_trace(np.random.default_rng(0), 10)
+    empty.features = empty.features[:0]
+    with pytest.raises(ValueError, match="at least one sample, got an empty one"):
+        EpisodeBins(empty, SPACES, WINDOW)
+    assert acc.episodes == 0
+
+
+def test_joints_of_all_spaces_equal_the_mixed_radix_number_per_space(episodes) -> None:
+    """The one matrix product of `CandidateSpaces.joints` equals, per space, bins[:, first] +
+    n_first * bins[:, second] + ..., with -1 where any of its features is unseen."""
+    from learner.discover.binning import bin_indices, n_bins
+    from learner.observe.features import feature_index
+
+    bins = bin_indices(episodes[0][1].features)
+    joints = SPACES.joints(bins)
+    for s, space in enumerate(SPACES.spaces):
+        expected = np.zeros(len(bins), dtype=np.int64)
+        for name, stride in zip(
+            space,
+            itertools.accumulate([1] + [n_bins(n) for n in space[:-1]], lambda a, b: a * b),
+            strict=True,
+        ):
+            expected += stride * bins[:, feature_index(name)]
+        expected[(bins[:, [feature_index(n) for n in space]] < 0).any(axis=1)] = -1
+        assert np.array_equal(joints[s], expected)
+    assert (joints == -1).any() and (joints > 0).any()

@@ -1,0 +1,95 @@
+"""Tests of discovery while watching (`learner.discover.selection.OnlineDiscovery`): after every
+episode it says what `discover` says on the episodes so far, also when an earlier choice changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from demonstrators import record
+from learner.discover import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
+from learner.discover.binning import CandidateSpaces
+from learner.discover.histograms import EpisodeBins
+from learner.observe.feature_noise import CameraNoise
+from learner.observe.watcher import WatchConfig, watch_set
+from tests.learner.discover.reference_counts import circular_surrogates, histograms, mi_by_entropies
+
+WATCH = WatchConfig()
+DISCOVERY = DiscoveryConfig(variables=CANDIDATES)
+
+
+@pytest.fixture(scope="module")
+def traces():
+    data = record("pass", 12, seed=0)
+    return watch_set([e.observations for e in data.episodes()], WATCH, CameraNoise())
+
+
+def test_each_online_decision_equals_discovery_on_the_episodes_so_far(traces) -> None:
+    """12 passes added one at a time: after each, every round (scores, choice, spec, remarkable
+    share) equals `discover` on the same prefix run from scratch. Over the sequence the first
+    round's choice changes (measured: 3 different spaces) and so does the number of modules (2
+    after 1-2 episodes, 1 from the 3rd to the 8th, 2 from the 9th), so kept and recounted later
+    rounds are both exercised (a variant that never recounts differs at 10 of 12 decisions)."""
+    online = OnlineDiscovery(WATCH, DISCOVERY, [], "pass")
+    first_choices, counts = [], []
+    for n, trace in enumerate(traces, start=1):
+        online.add(trace)
+        got = online.result()
+        expected = discover(traces[:n], WATCH, DISCOVERY, [], "pass")
+        assert len(got.rounds) == len(expected.rounds)
+        for a, b in zip(got.rounds, expected.rounds, strict=True):
+            assert a.scores == b.scores
+            assert a.chosen == b.chosen and a.spec == b.spec
+            assert a.remarkable_share == b.remarkable_share
+        first_choices.append(got.rounds[0].chosen and got.rounds[0].chosen.space)
+        counts.append(len(got.specs))
+    assert len(online) == 12
+    assert len(set(first_choices)) >= 2
+    assert counts[-1] == 2 and min(counts) < 2
+
+
+def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
+    """Round 1 over the 12 passes: every space's raw, chance and corrected information, goal bin
+    and recurrence equal a direct computation space by space over the concatenated samples (one
+    bincount per space and labelling, the entropy formula, surrogates rolled per episode, the
+    goal from distinct (bin, episode) pairs), the information to 1e-12 nats; spaces without a
+    counted label are left out, the rest sorted best first."""
+    online = OnlineDiscovery(WATCH, DISCOVERY)
+    for trace in traces:
+        online.add(trace)
+    scores = online.result().rounds[0].scores
+    got = {s.space: s for s in scores}
+    spaces = CandidateSpaces(DISCOVERY.variables, DISCOVERY.max_size)
+    episodes = [EpisodeBins(t, spaces, WATCH.attention.window) for t in traces]
+    labels = np.concatenate([t.remarkable([], WATCH) for t in traces])
+    starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
+    episode_of = np.repeat(np.arange(len(traces)), np.diff(starts))
+    rng = np.random.default_rng(DISCOVERY.seed)
+    shifted = circular_surrogates(labels, starts, DISCOVERY.surrogates, rng)
+    for s, space in enumerate(spaces.spaces):
+        joint = np.concatenate([e.joint[s] for e in episodes])
+        countable = np.concatenate([e.countable[s] for e in episodes])
+        y = labels & countable
+        if not y.any():
+            assert space not in got
+            continue
+        size = spaces.size(space)
+        h1, h2 = histograms(joint, y, size)
+        raw = mi_by_entropies(h1, h2)
+        chance = [mi_by_entropies(h1, histograms(joint, r & countable, size)[1]) for r in shifted]
+        baseline = np.mean(chance) + DISCOVERY.spread * np.std(chance)
+        pairs = np.unique(np.stack([joint[y], episode_of[y]]), axis=1)
+        distinct = np.bincount(pairs[0], minlength=size)
+        goal = int(np.lexsort((h2, distinct))[-1])
+        score = got[space]
+        assert score.raw == pytest.approx(raw, abs=1e-12)
+        assert score.chance == pytest.approx(baseline, abs=1e-12)
+        assert score.corrected == pytest.approx(raw - baseline, abs=1e-12)
+        assert (score.goal_bin, score.recurrence) == (goal, distinct[goal] / len(traces))
+    assert [s.corrected for s in scores] == sorted((s.corrected for s in scores), reverse=True)
+    assert len(scores) > 100 and scores[0].corrected > 0.01
+
+
+def test_a_decision_before_any_episode_is_refused() -> None:
+    with pytest.raises(ValueError, match="at least one watched episode"):
+        OnlineDiscovery(WATCH, DISCOVERY).result()
