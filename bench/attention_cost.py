@@ -13,10 +13,10 @@ Measured on the same data:
 Prints times, the ratios naive/batch and naive/online, and whether the naive sigma^2 and A equal
 ours to 1e-9. Then, on 41 recorded passes (seed 0), the whole watching pass
 (`learner.observe.watcher.watch_set`: features, per-sample noise, attention, suppression, remarkable
-samples) and the discovery over it (`learner.discover.selection.discover`, empty repertoire), timed;
-and the online decisions (`learner.discover.selection.OnlineDiscovery`, one after every episode)
-against re-running `discover` from scratch after every episode (total, last decision, ratio). Run:
-``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
+samples) and the discovery over it (`learner.discovery.selection.discover`, empty repertoire),
+timed; and the online decisions (`learner.discovery.selection.OnlineDiscovery`, one after every
+episode) against re-running `discover` from scratch after every episode (total, last decision,
+ratio). Run: ``python bench/attention_cost.py [--episodes 41 --length 300 --vars 11] [--no-real]``.
 """
 
 from __future__ import annotations
@@ -110,7 +110,7 @@ def recorded(episodes: int) -> None:
     (a decision after every episode) against re-running the discovery from scratch after every
     episode, on the same traces."""
     from demonstrators import record
-    from learner.discover import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
+    from learner.discovery import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
     from learner.observe.feature_noise import CameraNoise
     from learner.observe.watcher import WatchConfig, watch_set
 

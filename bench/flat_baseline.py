@@ -4,12 +4,12 @@ Both learn on the same torchrl stack and are scored by the same test:
 
 - hierarchy: as in ``tests/acceptance/test_learning.py``: ``record("pass", 41, seed=0)``, watched
   (`learner.observe.watcher.watch_set`), the modules discovered with an empty repertoire, given
-  their observed starts (`learner.discover.with_observed_starts`), each trained by
+  their observed starts (`learner.discovery.with_observed_starts`), each trained by
   `learner.act.training.train_module` (``DQNConfig()``, seed k), the result inferred
-  (`learner.discover.outcome.infer_result`), the hierarchy (`learner.act.hierarchy`,
+  (`learner.discovery.outcome.infer_result`), the hierarchy (`learner.act.hierarchy`,
   ``HierarchyConfig()``, receiver ``receive``) trained with seed 0. Its env steps: every module's
   practice decisions x `DECISION_REPEAT` plus the hierarchy's own (``HierarchyStats.env_steps``), as
-  ``learner.run.stages.BehaviorStages`` counts them. With ``--from-run RUN`` the hierarchy's
+  ``learner.loop.stages.BehaviorStages`` counts them. With ``--from-run RUN`` the hierarchy's
   numbers, result region and evaluation seeds are read from a finished ``msl-learn run`` folder
   instead (``summary.json``: ``behaviors.pass.training_env_steps`` and its evaluation).
 - flat: one DQN from the observer's full observation to one action per decision, trained for the
@@ -64,9 +64,9 @@ from learner.act import Hierarchy, HierarchyConfig, OptionsTask, train_module
 from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
-from learner.discover import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
-from learner.discover.outcome import infer_result
-from learner.discover.spec import ModuleSpec
+from learner.discovery import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
+from learner.discovery.outcome import infer_result
+from learner.discovery.spec import ModuleSpec
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import WatchConfig, watch_set
 from msl_env import SoccerConfig, observation_layout

@@ -2,9 +2,9 @@
 
 The modules are those the loop discovers in 41 recorded passes, seed 0: ``record("pass", 41,
 seed=0)``, `learner.observe.watcher.watch_set` (default `WatchConfig`, `CameraNoise`) and
-`learner.discover.selection.discover` with an empty repertoire over the loop's ``CANDIDATES``, each
+`learner.discovery.selection.discover` with an empty repertoire over the loop's ``CANDIDATES``, each
 spec then given the starts of its observed segments (``provenance["starts"]``,
-`learner.discover.with_observed_starts`) as the loop does; without them ``observed_share`` has no
+`learner.discovery.with_observed_starts`) as the loop does; without them ``observed_share`` has no
 effect. Module ``k`` of the discovery is trained with ``seed=k`` (as the loop and the acceptance
 tests).
 
@@ -54,12 +54,12 @@ from demonstrators import record
 from learner.act import DQNConfig, evaluate, train_module
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.primitives import DECISION_REPEAT
-from learner.discover import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
-from learner.discover.spec import ModuleSpec
+from learner.discovery import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
+from learner.discovery.spec import ModuleSpec
+from learner.loop import RunConfig
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import WatchConfig, watch_set
 from learner.report.table_one import matches
-from learner.run import RunConfig
 
 TARGET = 0.9
 UPDATE_PATH = ("sample", "loss", "zero_grad", "backward", "clip", "optimiser", "target")

@@ -1,6 +1,6 @@
 """Reuse: env steps to acquire the shot with the pass repertoire against an empty repertoire.
 
-Two runs of the whole loop (`learner.run.loop.run`, ``RunConfig()`` defaults but no media), each in
+Two runs of the whole loop (`learner.loop.loop.run`, ``RunConfig()`` defaults but no media), each in
 a folder of its own:
 
 - with the pass repertoire: ``behaviors=("pass", "shoot")``: the shots are watched with the two
@@ -12,7 +12,7 @@ a folder of its own:
   among the behaviour's new modules, so LM3 trains with a different seed in the two runs);
   everything the shot needs is learned from nothing.
 
-Compared: ``summary.json``'s ``behaviors.shoot.training_env_steps`` (`learner.run.loop`: the new
+Compared: ``summary.json``'s ``behaviors.shoot.training_env_steps`` (`learner.loop.loop`: the new
 modules' practice decisions x 2 control steps, plus the hierarchy's env steps; recording and
 watching take no env steps of the observer's), the modules each run trained, and the shot's
 success (the env's true success, ``eval_trials`` = 100 seeded attempts, the same seeds in both
@@ -36,7 +36,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from learner.run import RunConfig
+from learner.loop import RunConfig
 
 
 def _run(root: str, config: RunConfig) -> tuple[dict, float]:
@@ -46,7 +46,7 @@ def _run(root: str, config: RunConfig) -> tuple[dict, float]:
 
     import torchrl  # noqa: F401  (its logger exists once imported)
 
-    from learner.run import run
+    from learner.loop import run
 
     logging.getLogger("torchrl").setLevel(logging.WARNING)  # buffer notices, not results
 

@@ -2,12 +2,12 @@
 
 Both segment the same demonstrations, ``record(behavior, 41, seed=0)`` for passes and shots, scored
 against the passer's true phase boundaries within 0.5 s (control samples, read from the recording's
-``dt``), boundaries closer than that merged (`learner.discover.segmentation.true_boundaries`).
+``dt``), boundaries closer than that merged (`learner.discovery.segmentation.true_boundaries`).
 
 - ours: `learner.observe.watcher.watch_set` (features, their noise, attention; the camera model
-  from the default `msl_env.SensorConfig`) and `learner.discover.segmentation.remarkable_points`
+  from the default `msl_env.SensorConfig`) and `learner.discovery.segmentation.remarkable_points`
   with an empty repertoire, exactly as the headline test in
-  ``tests/learner/discover/test_segmentation.py``. Timed: both steps.
+  ``tests/learner/discovery/test_segmentation.py``. Timed: both steps.
 - ruptures: ``Pelt`` (jump 1 and 5) and ``Binseg`` (jump 1 and 5), costs ``l2`` (piecewise
   constant) and ``clinear`` (continuous piecewise linear: the signal alone, no time column),
   ``min_size`` one attention window, on the same traces' demonstrator-centric features
@@ -25,7 +25,7 @@ optimum lies inside the grid; ``l2``'s at its lower edge, where the segmentation
 ``min_size`` (penalties 0.01-0.3 raise its F1 by less than 0.01, on seed 0).
 
 F1 two ways, both from counts summed over all episodes (micro-averaged): our
-`learner.discover.segmentation.score` (a match within the margin inclusive, one-to-one, nearest
+`learner.discovery.segmentation.score` (a match within the margin inclusive, one-to-one, nearest
 first); ``ruptures.metrics.precision_recall`` (strictly inside the margin, greedy in list order; its
 true positives per episode are recovered as precision x predicted breakpoints). Times are the best
 of ``--repeat`` runs (the machine may be shared); the ratio is a method's time over ours.
@@ -49,7 +49,7 @@ from ruptures.metrics import precision_recall
 from timing import best_of
 
 from demonstrators import record
-from learner.discover.segmentation import (
+from learner.discovery.segmentation import (
     SegmentationScore,
     remarkable_points,
     score,

@@ -1,8 +1,8 @@
 """Learning soccer behaviours by watching other robots (Nishi, Takahashi, Asada).
 
 The data flow, one package each: `learner.observe` (features, attention, suppression: eqs. 1-9)
--> `learner.discover` (state space and goal selection: III-E) -> `learner.act` (modules and the
-options hierarchy, by torchrl DQN) -> `learner.run` (the loop and its run folder) ->
+-> `learner.discovery` (state space and goal selection: III-E) -> `learner.act` (modules and the
+options hierarchy, by torchrl DQN) -> `learner.loop` (the loop and its run folder) ->
 `learner.report`. `learner.cli` is the ``msl-learn`` command line over them.
 
 The handful a user needs::
@@ -20,10 +20,10 @@ from learner.act import (
     load_modules,
     train_module,
 )
-from learner.discover import DiscoveryConfig, ModuleSpec, discover, infer_result, watch
+from learner.discovery import DiscoveryConfig, ModuleSpec, discover, infer_result, watch
+from learner.loop import RunConfig, run
 from learner.observe import CameraNoise, WatchConfig, watch_set
 from learner.report import write_report
-from learner.run import RunConfig, run
 
 __all__ = [
     "BehaviorModule",

@@ -3,7 +3,7 @@
 Every ``import`` statement counts, inside functions and under ``TYPE_CHECKING`` too (a cycle
 hidden in a function is still a cycle). `msl_env` (the world) imports neither `demonstrators`
 nor `learner`; `demonstrators` does not import `learner`; inside `learner` the layers follow the
-data flow, observe -> discover -> act -> run -> report -> cli, never backwards.
+data flow, observe -> discovery -> act -> loop -> report -> cli, never backwards.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ LAYERS = (
     "demonstrators",
     "learner.seeds",
     "learner.observe",
-    "learner.discover",
+    "learner.discovery",
     "learner.act",
-    "learner.run",
+    "learner.loop",
     "learner.report",
     "learner.cli",
 )
@@ -80,7 +80,7 @@ def _layer(module: str) -> int | None:
 
 def test_the_graph_is_read_from_every_package() -> None:
     """A guard on the reader itself: the known edges are there."""
-    assert "learner.observe.features" in GRAPH["learner.discover.spec"]
+    assert "learner.observe.features" in GRAPH["learner.discovery.spec"]
     assert "msl_env.files" in GRAPH["demonstrators.dataset"]
     assert "learner.seeds" in GRAPH["learner.act.training"]
     assert len(MODULES) > 60
@@ -119,7 +119,7 @@ def test_imports_follow_the_layers(module: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "package", ["msl_env", "demonstrators", "learner.observe", "learner.discover", "learner.act"]
+    "package", ["msl_env", "demonstrators", "learner.observe", "learner.discovery", "learner.act"]
 )
 def test_every_package_names_its_public_api(package: str) -> None:
     import importlib

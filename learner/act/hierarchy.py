@@ -22,7 +22,7 @@ from learner import seeds
 from learner.act.dqn import BestWeights
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from msl_env import SoccerConfig
 
 

@@ -18,7 +18,7 @@ from learner.act.dqn import DQNConfig
 from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size, potential
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from msl_env import RobotConfig, SoccerConfig
 
 

@@ -17,7 +17,7 @@ already at its goal, a kick with the ball just ahead.
 
 The state is what the observer knows of its own situation: every module's value (squashed by
 tanh) and goal flag, and the encoded variables of every module and of the result. The reward
-is the *observed result reproduced* (`learner.discover.outcome`): +1 when the attempt's final
+is the *observed result reproduced* (`learner.discovery.outcome`): +1 when the attempt's final
 state is in the result region in the observer's own view (the result was inferred from the
 demonstrations' final states), -`step_cost` per decision. The true scenario success of the
 environment is recorded for evaluation only.
@@ -33,7 +33,7 @@ import numpy as np
 from learner.act.modules import BehaviorModule
 from learner.act.practice import encode, input_size
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from learner.observe.features import relational_features
 from msl_env import AGENTS, SoccerConfig, observation_layout
 from msl_env.scenarios import resolve_options

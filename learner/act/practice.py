@@ -42,7 +42,7 @@ import numpy as np
 from gymnasium import spaces
 
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from learner.observe.features import ANGULAR, FEATURES, relational_features
 from msl_env import RobotConfig, SoccerConfig
 

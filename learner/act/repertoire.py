@@ -4,7 +4,7 @@ Layout (format version `FORMAT_VERSION`)::
 
     repertoire.json          {"format": "msl-repertoire", "format_version": 2,
                               "modules": [...], "folders": {name: folder}}
-    <name>.<n>/spec.json     the module spec (`learner.discover.spec.ModuleSpec`, plain JSON)
+    <name>.<n>/spec.json     the module spec (`learner.discovery.spec.ModuleSpec`, plain JSON)
     <name>.<n>/weights.pt    the Q-network's state_dict, loaded with ``weights_only=True``
     <name>.<n>/stats.json    training statistics and evaluation results
     <name>.<n>/network.json  how to rebuild the network (kind, layer widths)
@@ -26,7 +26,7 @@ from typing import Any
 
 import torch
 
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from msl_env.files import atomic_open, atomic_write_text
 
 FORMAT = "msl-repertoire"

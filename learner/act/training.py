@@ -34,7 +34,7 @@ from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
 from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.repertoire import atomic_torch_save
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from msl_env import SoccerConfig
 
 

@@ -14,11 +14,11 @@ import numpy as np
 from demonstrators import DemonstrationSet
 from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
-from learner.discover.outcome import infer_result
-from learner.discover.watching import discovery_summary, stable_since, watch
+from learner.discovery.outcome import infer_result
+from learner.discovery.watching import discovery_summary, stable_since, watch
+from learner.loop.config import RunConfig
 from learner.observe.feature_noise import CameraNoise
 from learner.report.figures import attention_figure, information_figure
-from learner.run.config import RunConfig
 from msl_env import SoccerConfig
 from msl_env.files import atomic_write_text
 

@@ -1,6 +1,6 @@
 """``msl-learn run``: the whole online learning loop into a run folder.
 
-Configuration comes from the `learner.run.config.RunConfig` dataclasses, in this order: the default
+Configuration comes from the `learner.loop.config.RunConfig` dataclasses, in this order: the default
 (or ``--quick``) profile, a TOML file (``--config``, tables named like the sections: ``[dqn]``,
 ``[hierarchy]``, ...), then ``--set section.field=value`` flags, then the named flags below.
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from learner.report import write_report
-from learner.run import RunConfig, run
+from learner.loop import RunConfig, run
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -14,7 +14,7 @@ from learner.act.dqn import DQNConfig
 from learner.act.modules import evaluate, save_module
 from learner.act.repertoire import Repertoire
 from learner.act.training import train_module
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

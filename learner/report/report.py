@@ -11,11 +11,11 @@ import numpy as np
 
 from demonstrators import DemonstrationSet
 from learner.act.primitives import DECISION_REPEAT
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
+from learner.loop.storage import RunFolder
 from learner.report.demo_figure import plot_demo
 from learner.report.figures import attention_figure, information_figure, learning_curves
 from learner.report.table_one import PAPER_TABLE_I, describe, matches
-from learner.run.storage import RunFolder
 from msl_env.files import atomic_write_text
 
 

@@ -15,7 +15,7 @@ angle between ball and receiver *is* the angle to the receiver (likewise for the
 
 from __future__ import annotations
 
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 
 ARBITRARY = "arbitrary"
 PAPER_TABLE_I: dict[str, dict[str, float | str]] = {

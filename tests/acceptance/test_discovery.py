@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from learner.discover import CANDIDATES, DiscoveryConfig, discover
-from learner.discover.outcome import infer_result
+from learner.discovery import CANDIDATES, DiscoveryConfig, discover
+from learner.discovery.outcome import infer_result
 from learner.observe.watcher import WatchConfig
 from learner.report.table_one import matches
 

@@ -12,9 +12,9 @@ import pytest
 import torch
 
 from learner.act import Hierarchy, HierarchyConfig, OptionsTask, evaluate, train_module
-from learner.discover import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
-from learner.discover.outcome import infer_result
-from learner.discover.spec import ModuleSpec
+from learner.discovery import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
+from learner.discovery.outcome import infer_result
+from learner.discovery.spec import ModuleSpec
 from learner.observe.watcher import WatchConfig
 from learner.report.table_one import matches
 

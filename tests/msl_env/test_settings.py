@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from learner.run import RunConfig
+from learner.loop import RunConfig
 from msl_env import SoccerConfig
 from msl_env.settings import from_dict
 

@@ -14,7 +14,7 @@ import torch
 
 from learner.act.modules import evaluate, load_module
 from learner.act.repertoire import Repertoire
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 
 ROOT = Path(__file__).resolve().parents[3]
 APPROACH = ModuleSpec(

@@ -17,7 +17,7 @@ from learner.act.hierarchy import (
 from learner.act.modules import BehaviorModule, _mlp
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.repertoire import Repertoire
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 
 APPROACH = ModuleSpec(
     "LM1",

@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env
 
 from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size
 from learner.act.primitives import PRIMITIVE_NAMES
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES
 from msl_env import SensorConfig, SoccerConfig, state_layout, wrap_angle
 

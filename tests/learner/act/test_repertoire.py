@@ -13,7 +13,7 @@ import torch
 
 from learner.act.modules import BehaviorModule, TrainingStats, _mlp, load_module, save_module
 from learner.act.repertoire import FORMAT_VERSION, INDEX, Repertoire, RepertoireError
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES
 
 torch.set_num_threads(1)

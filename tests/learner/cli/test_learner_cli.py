@@ -14,7 +14,7 @@ from PIL import Image
 from demonstrators import record
 from learner import cli
 from learner.act.repertoire import Repertoire
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES
 
 torch.set_num_threads(1)

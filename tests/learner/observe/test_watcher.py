@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from demonstrators import record
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.attention import AttentionConfig, degree_of_attention
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.features import FEATURES, angular_mask

@@ -1,6 +1,6 @@
 """From a chosen state space to a module spec: the goal region and each variable's role.
 
-Discovery (`learner.discover.selection`) picks a space and its goal bin; this file turns them
+Discovery (`learner.discovery.selection`) picks a space and its goal bin; this file turns them
 into a `ModuleSpec` from the remarkable samples that reached that bin:
 
 - **Goal** of each variable: centre (median, circular mean for angles) and tolerance (the
@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from learner.discover.binning import CandidateSpaces, bin_centre
-from learner.discover.config import DiscoveryConfig
-from learner.discover.histograms import EpisodeBins, SpaceScore
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery.binning import CandidateSpaces, bin_centre
+from learner.discovery.config import DiscoveryConfig
+from learner.discovery.histograms import EpisodeBins, SpaceScore
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import ANGULAR, feature_index
 from learner.observe.watcher import WatchConfig
 from msl_env import wrap_angle

@@ -12,8 +12,8 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 from demonstrators import DemonstrationSet
-from learner.discover.config import DiscoveryConfig
-from learner.discover.selection import DiscoveryResult, OnlineDiscovery
+from learner.discovery.config import DiscoveryConfig
+from learner.discovery.selection import DiscoveryResult, OnlineDiscovery
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.suppression import ValueModule
 from learner.observe.watcher import EpisodeTrace, WatchConfig, Watcher

@@ -8,7 +8,7 @@ import itertools
 
 import numpy as np
 
-from learner.discover.information import surrogate_shifts
+from learner.discovery.information import surrogate_shifts
 
 
 def histograms(joint: np.ndarray, labels: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:

@@ -8,8 +8,8 @@
 =================  ============================================================================
 """
 
-from learner.run.config import RunConfig
-from learner.run.loop import run
-from learner.run.storage import RunFolder
+from learner.loop.config import RunConfig
+from learner.loop.loop import run
+from learner.loop.storage import RunFolder
 
 __all__ = ["RunConfig", "RunFolder", "run"]

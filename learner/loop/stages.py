@@ -2,16 +2,16 @@
 media.
 
 1. **record** the demonstrations (the scripted cast, or a user's demonstrator);
-2. **discover**: watch them online (`learner.discover.watching.watch`: attention suppressed by
+2. **discover**: watch them online (`learner.discovery.watching.watch`: attention suppressed by
    the modules already in the repertoire, a decision after every episode); the new modules
-   are the last decision's; the behaviour's result is inferred (`learner.discover.outcome`);
+   are the last decision's; the behaviour's result is inferred (`learner.discovery.outcome`);
 3. **train** each new module by DQN in the observer's body (`learner.act.training`), into the
    repertoire;
 4. **integrate**: train the options hierarchy over *every* module of the repertoire and the
    kick (`learner.act.hierarchy`), evaluate it, and store it;
 5. **media**: GIFs of the new modules and of the integrated behaviour.
 
-Each stage writes its outputs atomically into the run folder (`learner.run.storage`) and is
+Each stage writes its outputs atomically into the run folder (`learner.loop.storage`) and is
 recorded in its ledger when done, so a resumed run skips it; module training also resumes
 mid-way from its checkpoint.
 """
@@ -31,15 +31,15 @@ from learner.act.options import OptionsTask
 from learner.act.primitives import DECISION_REPEAT
 from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.training import train_module
-from learner.discover.observed_starts import with_observed_starts
-from learner.discover.outcome import infer_result
-from learner.discover.segmentation import score_set
-from learner.discover.spec import ModuleSpec
-from learner.discover.watching import discovery_summary, stable_since, watch
+from learner.discovery.observed_starts import with_observed_starts
+from learner.discovery.outcome import infer_result
+from learner.discovery.segmentation import score_set
+from learner.discovery.spec import ModuleSpec
+from learner.discovery.watching import discovery_summary, stable_since, watch
+from learner.loop.config import RunConfig
+from learner.loop.storage import RunFolder
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import EpisodeTrace
-from learner.run.config import RunConfig
-from learner.run.storage import RunFolder
 from msl_env import SoccerConfig
 from msl_env.files import atomic_write_text
 from msl_env.video import save_gif

@@ -1,4 +1,4 @@
-"""Tests of discovery while watching (`learner.discover.selection.OnlineDiscovery`): after every
+"""Tests of discovery while watching (`learner.discovery.selection.OnlineDiscovery`): after every
 episode it says what `discover` says on the episodes so far, also when an earlier choice changes."""
 
 from __future__ import annotations
@@ -7,12 +7,16 @@ import numpy as np
 import pytest
 
 from demonstrators import record
-from learner.discover import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
-from learner.discover.binning import CandidateSpaces
-from learner.discover.histograms import EpisodeBins
+from learner.discovery import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
+from learner.discovery.binning import CandidateSpaces
+from learner.discovery.histograms import EpisodeBins
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import WatchConfig, watch_set
-from tests.learner.discover.reference_counts import circular_surrogates, histograms, mi_by_entropies
+from tests.learner.discovery.reference_counts import (
+    circular_surrogates,
+    histograms,
+    mi_by_entropies,
+)
 
 WATCH = WatchConfig()
 DISCOVERY = DiscoveryConfig(variables=CANDIDATES)

@@ -1,8 +1,8 @@
 """The online learning loop: one behaviour after another, each reusing what came before.
 
 For each behaviour in `RunConfig.behaviors` (default: pass, then shoot) the stages of
-`learner.run.stages` run in turn (record, discover, train, integrate, media), the next behaviour
-starting with the grown repertoire. Everything lands in the run folder (`learner.run.storage`);
+`learner.loop.stages` run in turn (record, discover, train, integrate, media), the next behaviour
+starting with the grown repertoire. Everything lands in the run folder (`learner.loop.storage`);
 `run(resume=True)` (``msl-learn run --resume RUN``) skips the stages its ledger marks done. The
 report (`learner.report.write_report`) is written from the finished folder.
 """
@@ -14,9 +14,9 @@ from pathlib import Path
 
 from learner import seeds
 from learner.act.training import one_thread
-from learner.run.config import RunConfig
-from learner.run.stages import BehaviorStages
-from learner.run.storage import RunFolder
+from learner.loop.config import RunConfig
+from learner.loop.stages import BehaviorStages
+from learner.loop.storage import RunFolder
 from msl_env import SoccerConfig
 
 

@@ -1,7 +1,7 @@
 """Fixed bins of every feature and the candidate state spaces built from them.
 
 Bins are fixed in advance (not fitted to the data) so the histograms H1 and H2 can be updated
-while the observer watches (`learner.discover.histograms`, episode by episode), and so the same
+while the observer watches (`learner.discovery.histograms`, episode by episode), and so the same
 state falls in the same bin in every demonstration:
 
 - angles: 16 sectors of 22.5 degrees, one centred on 0 (``ball and receiver line up`` is a bin);

@@ -1,4 +1,4 @@
-"""Tests of module specs (`learner.discover.spec`): exact JSON round trips, errors naming the
+"""Tests of module specs (`learner.discovery.spec`): exact JSON round trips, errors naming the
 problem, goal tests with angles across +-pi, and the proxy value (in (0, 1], 1 in the goal, falling
 with the distance to it, ignoring ``keep`` variables)."""
 
@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from learner.discover.spec import SPEC_VERSION, ModuleSpec, VariableGoal
+from learner.discovery.spec import SPEC_VERSION, ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES
 
 BD, BA, BRA = (FEATURES.index(n) for n in ("ball_distance", "ball_angle", "ball_receiver_angle"))

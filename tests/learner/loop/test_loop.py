@@ -15,13 +15,13 @@ import pytest
 
 from demonstrators import record
 from learner.cli import main
-from learner.discover import with_observed_starts
-from learner.discover.selection import discover
-from learner.discover.spec import ModuleSpec, VariableGoal
+from learner.discovery import with_observed_starts
+from learner.discovery.selection import discover
+from learner.discovery.spec import ModuleSpec, VariableGoal
+from learner.loop import RunConfig, run
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.features import FEATURES, feature_index
 from learner.observe.watcher import WatchConfig, watch_set
-from learner.run import RunConfig, run
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -154,7 +154,7 @@ def test_observed_starts_are_where_the_segments_that_reached_the_goal_began(six_
 
 
 def test_stable_since_is_the_first_episode_after_which_the_choice_never_changed() -> None:
-    from learner.discover.watching import stable_since
+    from learner.discovery.watching import stable_since
 
     spaces = [[], [["ball_distance"]], [["ball_angle"]], [["ball_angle"]], [["ball_angle"]]]
     decisions = [{"episode": i + 1, "spaces": s} for i, s in enumerate(spaces)]
@@ -167,7 +167,7 @@ def test_watching_online_decides_after_every_episode_whether_a_module_is_warrant
     """12 passes (seed 0, the loop's first 12) watched one sample at a time: one decision per
     episode; by the end the approach is warranted (measured: 2 modules from the 9th pass on;
     with 41 passes of seed 0 the choice is stable from the 30th)."""
-    from learner.discover.watching import watch
+    from learner.discovery.watching import watch
 
     data = record("pass", 12, seed=0)
     config = RunConfig.quick()

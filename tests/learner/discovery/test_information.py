@@ -1,5 +1,5 @@
 """Tests of the mutual information between "remarkable" and "in bin x"
-(`learner.discover.information`) and of its chance correction: agreement with independent formulas,
+(`learner.discovery.information`) and of its chance correction: agreement with independent formulas,
 the Miller bias of independent labels, irrelevant vs relevant variables, the smaller space winning,
 surrogates."""
 
@@ -13,16 +13,20 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from learner.discover.config import DiscoveryConfig
-from learner.discover.histograms import SpaceScore
-from learner.discover.information import (
+from learner.discovery.config import DiscoveryConfig
+from learner.discovery.histograms import SpaceScore
+from learner.discovery.information import (
     corrected_information,
     rotate,
     segment_information,
     surrogate_shifts,
 )
-from learner.discover.selection import choose
-from tests.learner.discover.reference_counts import circular_surrogates, histograms, mi_by_entropies
+from learner.discovery.selection import choose
+from tests.learner.discovery.reference_counts import (
+    circular_surrogates,
+    histograms,
+    mi_by_entropies,
+)
 
 
 def mutual_information(h1, h2) -> float:

@@ -14,7 +14,7 @@ from typing import Any
 from learner.act.dqn import DQNConfig
 from learner.act.options import HierarchyConfig
 from learner.act.practice import PracticeConfig
-from learner.discover.config import DiscoveryConfig
+from learner.discovery.config import DiscoveryConfig
 from learner.observe.watcher import WatchConfig
 from msl_env.settings import from_dict
 

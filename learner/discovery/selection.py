@@ -1,9 +1,9 @@
 """Which state space and goal explain where attention peaks (paper III-E), one module at a time.
 
-For every candidate space (all subsets of 1 to 3 candidate variables, `learner.discover.binning`)
+For every candidate space (all subsets of 1 to 3 candidate variables, `learner.discovery.binning`)
 the observer builds H1 (visits per bin, over every watched sample) and H2 (remarkable samples per
 bin) and scores the space by the mutual information between "remarkable" and "in bin x", corrected
-for chance (`learner.discover.information`). The best space becomes a module whose goal is the bin
+for chance (`learner.discovery.information`). The best space becomes a module whose goal is the bin
 reached in the most demonstrations (2. below). Three engineering choices make this robust; each is
 documented with its measured effect in docs/method.md:
 
@@ -27,7 +27,7 @@ spaces have two or three variables and a fourth would only fit noise.
 
 **Online.** `OnlineDiscovery` takes the episodes one at a time as the observer watches them:
 each episode's counts go into every candidate space's histograms once
-(`learner.discover.histograms`), so the observer can say after every episode whether a new module
+(`learner.discovery.histograms`), so the observer can say after every episode whether a new module
 is warranted yet; `discover` is the same over a finished set.
 """
 
@@ -37,12 +37,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from learner.discover.binning import CandidateSpaces
-from learner.discover.config import DiscoveryConfig
-from learner.discover.goals import WatchedSamples, make_spec
-from learner.discover.histograms import EpisodeBins, SpaceHistograms, SpaceScore
-from learner.discover.information import surrogate_shifts
-from learner.discover.spec import ModuleSpec
+from learner.discovery.binning import CandidateSpaces
+from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goals import WatchedSamples, make_spec
+from learner.discovery.histograms import EpisodeBins, SpaceHistograms, SpaceScore
+from learner.discovery.information import surrogate_shifts
+from learner.discovery.spec import ModuleSpec
 from learner.observe.suppression import ValueModule
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
@@ -68,7 +68,7 @@ def score_spaces(
 ) -> list[SpaceScore]:
     """Score every candidate space against the labels (one bool array per trace), each label
     counting wherever the space is observed, without the achievement test (the result of a
-    behaviour, `learner.discover.outcome`; modules are scored by `OnlineDiscovery`)."""
+    behaviour, `learner.discovery.outcome`; modules are scored by `OnlineDiscovery`)."""
     spaces = CandidateSpaces(config.variables, config.max_size)
     histograms = SpaceHistograms(spaces, config.surrogates)
     rng = np.random.default_rng(config.seed)

@@ -1,8 +1,8 @@
 """H1 and H2 of every candidate state space, accumulated one watched episode at a time.
 
-Discovery (paper III-E, `learner.discover.selection`) scores a candidate space by the information
+Discovery (paper III-E, `learner.discovery.selection`) scores a candidate space by the information
 between "remarkable" and "in bin x", from H1 (visits per bin) and H2 (remarkable visits per bin),
-corrected by the H2 of circularly shifted labels (`learner.discover.information`). Every one of
+corrected by the H2 of circularly shifted labels (`learner.discovery.information`). Every one of
 these counts is a sum over episodes, so the observer adds an episode's counts once, when the episode
 ends, and a decision after the next episode costs that episode's counts plus the scoring rather than
 a recount of everything watched so far. The episode, not the sample, is the unit because three of
@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learner.discover.binning import CandidateSpaces, bin_indices
-from learner.discover.information import corrected_information, rotate
+from learner.discovery.binning import CandidateSpaces, bin_indices
+from learner.discovery.information import corrected_information, rotate
 from learner.observe.features import ANGULAR, FEATURES
 from learner.observe.watcher import EpisodeTrace
 from msl_env import wrap_angle

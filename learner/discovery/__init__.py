@@ -16,13 +16,13 @@
 =================  ============================================================================
 """
 
-from learner.discover.config import CANDIDATES, DiscoveryConfig
-from learner.discover.observed_starts import with_observed_starts
-from learner.discover.outcome import infer_result
-from learner.discover.segmentation import remarkable_points, score_set
-from learner.discover.selection import DiscoveryResult, OnlineDiscovery, discover
-from learner.discover.spec import ModuleSpec, VariableGoal
-from learner.discover.watching import Watched, watch
+from learner.discovery.config import CANDIDATES, DiscoveryConfig
+from learner.discovery.observed_starts import with_observed_starts
+from learner.discovery.outcome import infer_result
+from learner.discovery.segmentation import remarkable_points, score_set
+from learner.discovery.selection import DiscoveryResult, OnlineDiscovery, discover
+from learner.discovery.spec import ModuleSpec, VariableGoal
+from learner.discovery.watching import Watched, watch
 
 __all__ = [
     "CANDIDATES",

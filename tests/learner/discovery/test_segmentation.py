@@ -1,4 +1,4 @@
-"""Tests of remarkable points and their scoring (`learner.discover.segmentation`): matching on
+"""Tests of remarkable points and their scoring (`learner.discovery.segmentation`): matching on
 hand-made cases, merged true boundaries, one attention peak per window, and the headline: remarkable
 points on the passer's phase boundaries over 41 passes and 41 shots."""
 
@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from demonstrators import record
-from learner.discover.segmentation import (
+from learner.discovery.segmentation import (
     SegmentationScore,
     attention_peaks,
     remarkable_points,

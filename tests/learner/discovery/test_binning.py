@@ -1,4 +1,4 @@
-"""Tests of the fixed bins (`learner.discover.binning`): 16 angle sectors with one centred on 0 and
+"""Tests of the fixed bins (`learner.discovery.binning`): 16 angle sectors with one centred on 0 and
 one on +-pi, the doubling distance and speed bins, NaN -> -1, joint indices and bin centres."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from learner.discover.binning import (
+from learner.discovery.binning import (
     ANGLE_BINS,
     EDGES,
     CandidateSpaces,

@@ -2,7 +2,7 @@
 
 Emulation (paper, section II) reproduces the *result* of what was observed, not its trajectory. The
 result is what the demonstrations' final states have in common that the rest of the trajectories
-lack: the same mutual-information selection as for modules (`learner.discover.selection`), with the
+lack: the same mutual-information selection as for modules (`learner.discovery.selection`), with the
 labels "this is one of the last `final_samples` samples of a demonstration" instead of "attention is
 high here", without the achievement test (a result need not be entered by the demonstrator's own
 motion: the ball rolls into it), and over spaces of at most two variables. For passes this finds the
@@ -17,10 +17,10 @@ import dataclasses
 
 import numpy as np
 
-from learner.discover.config import DiscoveryConfig
-from learner.discover.goals import goal_region, value_scale
-from learner.discover.selection import choose, score_spaces
-from learner.discover.spec import ModuleSpec
+from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goals import goal_region, value_scale
+from learner.discovery.selection import choose, score_spaces
+from learner.discovery.spec import ModuleSpec
 from learner.observe.features import feature_index
 from learner.observe.watcher import EpisodeTrace
 

@@ -1,5 +1,5 @@
 """Tests of the per-episode accumulation of every candidate space's histograms
-(`learner.discover.histograms`): the sums over episodes equal one count over all of them, the
+(`learner.discovery.histograms`): the sums over episodes equal one count over all of them, the
 achievement test, and bad labels."""
 
 from __future__ import annotations
@@ -9,12 +9,12 @@ import itertools
 import numpy as np
 import pytest
 
-from learner.discover.binning import CandidateSpaces
-from learner.discover.histograms import EpisodeBins, SpaceHistograms, reached
-from learner.discover.information import surrogate_shifts
+from learner.discovery.binning import CandidateSpaces
+from learner.discovery.histograms import EpisodeBins, SpaceHistograms, reached
+from learner.discovery.information import surrogate_shifts
 from learner.observe.features import ANGULAR, FEATURES
 from learner.observe.watcher import EpisodeTrace
-from tests.learner.discover.reference_counts import circular_surrogates, histograms
+from tests.learner.discovery.reference_counts import circular_surrogates, histograms
 
 SPACES = CandidateSpaces(("ball_distance", "ball_angle", "goal_angle", "receiver_distance"), 3)
 WINDOW = 6
@@ -127,7 +127,7 @@ def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episo
 def test_joints_of_all_spaces_equal_the_mixed_radix_number_per_space(episodes) -> None:
     """The one matrix product of `CandidateSpaces.joints` equals, per space, bins[:, first] +
     n_first * bins[:, second] + ..., with -1 where any of its features is unseen."""
-    from learner.discover.binning import bin_indices, n_bins
+    from learner.discovery.binning import bin_indices, n_bins
     from learner.observe.features import feature_index
 
     bins = bin_indices(episodes[0][1].features)

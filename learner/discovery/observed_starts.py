@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from learner.discover.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec
 from learner.observe.features import feature_index
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
