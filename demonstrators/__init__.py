@@ -2,13 +2,21 @@
 
 Registered policies: ``pass`` and ``shoot`` (the passer's behaviours), ``receive`` (the receiver),
 ``watch`` (the observer while it observes), ``idle`` (stands still). Any object with
-`reset(seed)`, `act(observation)`, `phase` and `phases` can stand in; pass ``"module:Class"``.
+`act(observation)` can stand in (`reset(seed)`, `phase` and `phases` are optional); pass
+``"module:Class"``.
 """
 
 from demonstrators.dataset import DatasetError, DemonstrationSet, Episode
 from demonstrators.idle import IdlePolicy
 from demonstrators.kicking import BallToTarget, PassPolicy, ShootPolicy
-from demonstrators.policy import Policy, make_policy, register_policy, registered_policies
+from demonstrators.policy import (
+    Policy,
+    PolicyError,
+    UserPolicy,
+    make_policy,
+    register_policy,
+    registered_policies,
+)
 from demonstrators.recorder import record
 from demonstrators.supporting import ReceivePolicy, WatchPolicy
 
@@ -26,8 +34,10 @@ __all__ = [
     "IdlePolicy",
     "PassPolicy",
     "Policy",
+    "PolicyError",
     "ReceivePolicy",
     "ShootPolicy",
+    "UserPolicy",
     "WatchPolicy",
     "make_policy",
     "record",

@@ -80,7 +80,7 @@ class DemonstrationSet:
                     f"{name} has shape {array.shape}, expected (N, {len(names)}) for {fields_key}"
                 )
         n = self.observations.shape[0]
-        if self.starts[0] != 0 or self.starts[-1] != n or np.any(np.diff(self.starts) < 2):
+        if self.starts[0] != 0 or self.starts[-1] != n or np.any(np.diff(self.starts) < 1):
             raise DatasetError(f"episode offsets {self.starts[:5]}... do not partition {n} samples")
         for name in ("states", "events"):
             if getattr(self, name).shape[0] != n:
@@ -128,6 +128,11 @@ class DemonstrationSet:
     def episodes(self):
         for i in range(self.n_episodes):
             yield self.episode(i)
+
+    def phases_known(self, agent: str) -> bool:
+        """Whether `agent`'s policy reported its phases (a person or a user's class may not:
+        then there is no ground truth to score a segmentation against)."""
+        return bool(self.metadata.get("phases_reported", {}).get(agent, True))
 
     def phase_labels(self, agent: str, index: int) -> list[str]:
         """Episode `index`'s phase names of `agent`, one per sample."""

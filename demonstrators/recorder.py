@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from demonstrators.dataset import DemonstrationSet
-from demonstrators.policy import Policy, make_policy
+from demonstrators.policy import UNKNOWN_PHASE, Policy, make_policy
 from msl_env import AGENTS, SoccerConfig, observation_layout, state_layout
 from msl_env.events import EVENT_NAMES
 from msl_env.scenarios import SCENARIOS
@@ -78,6 +78,7 @@ def record(
         "seed": seed,
         "policies": roles,
         "phase_names": phase_names,
+        "phases_reported": {a: names != [UNKNOWN_PHASE] for a, names in phase_names.items()},
         "observer_fields": list(observation_layout("observer").names),
         "state_fields": list(state_layout().names),
         "event_names": list(EVENT_NAMES),
@@ -143,9 +144,9 @@ class _Rows:
 
 
 def _phase_index(policy: Policy, names: list[str]) -> int:
-    try:
-        return names.index(policy.phase)
-    except ValueError:
-        raise ValueError(
-            f"{type(policy).__name__} reported phase {policy.phase!r}, not in its phases {names}"
-        ) from None
+    """Index of the policy's current phase in `names`, a phase it never declared added at the
+    end (a user's policy need not declare its phases)."""
+    phase = policy.phase
+    if phase not in names:
+        names.append(phase)
+    return names.index(phase)

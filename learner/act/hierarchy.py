@@ -22,6 +22,7 @@ from learner import seeds
 from learner.act.dqn import BestWeights
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
+from learner.act.repertoire import Repertoire, RepertoireError
 from learner.discovery.spec import ModuleSpec
 from msl_env import SoccerConfig
 
@@ -203,7 +204,7 @@ def _batch(transitions: list[OptionTransition]):
 
 
 def save_hierarchy(
-    repertoire,
+    repertoire: Repertoire,
     name: str,
     hierarchy: Hierarchy,
     result: ModuleSpec,
@@ -230,7 +231,7 @@ def save_hierarchy(
 
 
 def load_hierarchy(
-    repertoire,
+    repertoire: Repertoire,
     name: str,
     modules: list[BehaviorModule],
     config: HierarchyConfig,
@@ -240,7 +241,7 @@ def load_hierarchy(
     """Rebuild the stored hierarchy `name` over `modules` (the ones it was trained with)."""
     from torchrl.modules import MLP
 
-    info = repertoire.network_info(name)
+    info = _hierarchy_info(repertoire, name)
     result = repertoire.spec(name)
     by_name = {m.name: m for m in modules}
     names = [o for o in info["options"] if not o.startswith("kick@")]
@@ -264,3 +265,30 @@ def load_hierarchy(
     )
     repertoire.load_weights(name, network)
     return Hierarchy(task, network)
+
+
+_INFO_FIELDS = {
+    "kind": str,
+    "options": list,
+    "kick_powers": list,
+    "state_size": int,
+    "hidden": list,
+    "scenario": str,
+}
+
+
+def _hierarchy_info(repertoire: Repertoire, name: str) -> dict:
+    """The stored hierarchy's ``network.json``, checked field by field."""
+    info = repertoire.network_info(name)
+    path = repertoire.folder(name) / "network.json"
+    for field_name, kind in _INFO_FIELDS.items():
+        if not isinstance(info.get(field_name), kind):
+            raise RepertoireError(
+                f"{path} is damaged: {field_name!r} should be a {kind.__name__}, "
+                f"got {info.get(field_name)!r}"
+            )
+    if info["kind"] != "hierarchy":
+        raise RepertoireError(
+            f"{name!r} in {repertoire.root} is a {info['kind']!r}, not a hierarchy"
+        )
+    return info

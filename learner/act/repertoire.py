@@ -147,7 +147,10 @@ class Repertoire:
             state = torch.load(path, weights_only=True)
             network.load_state_dict(state)
         except Exception as err:  # torch raises many kinds for a corrupt or foreign file
-            raise RepertoireError(f"{path} does not hold this module's weights: {err}") from err
+            raise RepertoireError(
+                f"{path} does not hold this module's weights ({type(err).__name__}: "
+                f"{str(err).strip().splitlines()[0] if str(err).strip() else 'unreadable'})"
+            ) from err
         return network
 
     def folder(self, name: str) -> Path:

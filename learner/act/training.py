@@ -217,6 +217,12 @@ def _save_checkpoint(
 def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeights]:
     try:
         state = torch.load(path, weights_only=True)
+    except Exception as err:  # torch raises many kinds for a file that is not its own
+        raise ValueError(
+            f"checkpoint {path} is not a training checkpoint (torch cannot read it: "
+            f"{type(err).__name__}); delete it to train from the start"
+        ) from err
+    try:
         learner.loss.load_state_dict(state["loss"])
         learner.optimiser.load_state_dict(state["optimiser"])
         learner.greedy.load_state_dict(state["greedy"])

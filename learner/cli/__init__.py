@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="msl-learn", description="Learn soccer behaviours by watching other robots."
     )
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of any error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         command = sub.add_parser(name, help=help_text, description=help_text)
@@ -64,6 +65,25 @@ def main(argv: list[str] | None = None) -> int:
     handler = importlib.import_module(COMMANDS[args.command][0])
     try:
         return int(handler.main(args) or 0)
-    except (ValueError, FileNotFoundError) as err:
-        print(f"msl-learn {args.command}: error: {err}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"msl-learn {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError) as err:  # bad input, or a file that cannot be read or written
+        if args.debug:
+            raise
+        print(f"msl-learn {args.command}: error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except Exception as err:  # a bug: say so in one line, the traceback behind --debug
+        if args.debug:
+            raise
+        print(
+            f"msl-learn {args.command}: internal error: {type(err).__name__}: {_one_line(err)} "
+            f"(run `msl-learn --debug {args.command} ...` for the traceback, and report it)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+def _one_line(err: BaseException) -> str:
+    """The error's message on one line (some libraries' messages span several)."""
+    return " ".join(str(err).split()) or type(err).__name__

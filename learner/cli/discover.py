@@ -15,6 +15,7 @@ from demonstrators import DemonstrationSet
 from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
 from learner.discovery.outcome import infer_result
+from learner.discovery.segmentation import score_set
 from learner.discovery.watching import discovery_summary, stable_since, watch
 from learner.loop.config import RunConfig
 from learner.observe.feature_noise import CameraNoise
@@ -32,14 +33,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     dataset = DemonstrationSet.load(args.demos)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if not 0 <= args.episode < dataset.n_episodes:
+        raise ValueError(f"--episode {args.episode} out of range 0..{dataset.n_episodes - 1}")
     config = RunConfig()
     existing = load_modules(Repertoire(args.repertoire)) if args.repertoire else []
     camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
     watched = watch(dataset, existing, config.watch, config.discovery, camera, len(existing) + 1)
     traces, decisions, found = watched.traces, watched.decisions, watched.found
     result = infer_result(traces, config.discovery, dataset.behavior)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     for spec in found.specs:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())
     if result is not None:
@@ -48,25 +51,12 @@ def main(args: argparse.Namespace) -> int:
         "rounds": discovery_summary(found),
         "online": decisions,
         "stable_since_episode": stable_since(decisions),
+        "nothing_new_because": found.reason,
+        "segmentation": score_set(dataset, traces, existing, config.watch),
         "candidates": list(config.discovery.variables),
     }
     atomic_write_text(out / "discovery.json", json.dumps(report, indent=2, default=float))
-    if not 0 <= args.episode < dataset.n_episodes:
-        raise ValueError(f"--episode {args.episode} out of range 0..{dataset.n_episodes - 1}")
-    trace = traces[args.episode]
-    labels = dataset.phase_labels("passer", args.episode)
-    boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
-    attention_figure(
-        trace.A,
-        trace.suppressed(existing, config.watch),
-        config.watch.threshold,
-        boundaries,
-        f"{dataset.behavior}: attention, episode {args.episode}",
-        out / "attention.png",
-    )
-    single = {s.space[0]: s.corrected for s in found.rounds[0].scores if len(s.space) == 1}
-    chosen = [("+".join(r.chosen.space), r.chosen.corrected) for r in found.rounds if r.chosen]
-    information_figure(single, chosen, f"{dataset.behavior}: information", out / "information.png")
+    _figures(dataset, traces[args.episode], args.episode, found, existing, config, out)
     for spec in found.specs:
         goals = ", ".join(
             f"{v.name} {v.role} {'' if v.arbitrary else f'{v.centre:.3f}'}" for v in spec.variables
@@ -74,5 +64,26 @@ def main(args: argparse.Namespace) -> int:
         print(
             f"{spec.name}: {goals}  (I = {spec.information:.4f}, recurrence {spec.recurrence:.2f})"
         )
+    if not found.specs:
+        print(f"nothing warranted yet: {found.reason}")
+    if result is None:
+        print("no result inferred: the final states share nothing the rest of the episodes lack")
     print(f"remarkable share: {np.round([r.remarkable_share for r in found.rounds], 4).tolist()}")
     return 0
+
+
+def _figures(dataset, trace, episode, found, existing, config, out: Path) -> None:
+    """The paper's Fig. 4(a)/7(a) for `episode` and Fig. 4(b)/7(b)."""
+    labels = dataset.phase_labels("passer", episode)
+    boundaries = [(t, labels[t]) for t in range(1, len(labels)) if labels[t] != labels[t - 1]]
+    attention_figure(
+        trace.A,
+        trace.suppressed(existing, config.watch),
+        config.watch.threshold,
+        boundaries,
+        f"{dataset.behavior}: attention, episode {episode}",
+        out / "attention.png",
+    )
+    single = {s.space[0]: s.corrected for s in found.rounds[0].scores if len(s.space) == 1}
+    chosen = [("+".join(r.chosen.space), r.chosen.corrected) for r in found.rounds if r.chosen]
+    information_figure(single, chosen, f"{dataset.behavior}: information", out / "information.png")

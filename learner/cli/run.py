@@ -13,8 +13,9 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from learner.report import write_report
 from learner.loop import RunConfig, run
+from learner.loop.config import STOPS
+from learner.report import write_report
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,6 +36,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--demonstrator", help="a registered policy or module:Class to watch")
     parser.add_argument("--eval-trials", type=int, help="seeded attempts per evaluation")
     parser.add_argument("--no-media", action="store_true", help="skip the GIFs")
+    parser.add_argument(
+        "--stop-after",
+        choices=STOPS,
+        help="stop every behaviour after this stage (discover: a discovery-only run)",
+    )
 
 
 def _merge(base: dict[str, Any], updates: dict[str, Any]) -> dict[str, Any]:
@@ -49,11 +55,20 @@ def _merge(base: dict[str, Any], updates: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path} is not valid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path} is not a text file: {err}") from None
+
+
 def build_config(args: argparse.Namespace) -> RunConfig:
     config = RunConfig.quick() if args.quick else RunConfig()
     data = config.to_dict()
     if args.config:
-        data = _merge(data, tomllib.loads(Path(args.config).read_text()))
+        data = _merge(data, _read_toml(Path(args.config)))
     for item in args.set:
         key, sep, raw = item.partition("=")
         if not sep:
@@ -73,6 +88,7 @@ def build_config(args: argparse.Namespace) -> RunConfig:
         "demonstrator": args.demonstrator,
         "eval_trials": args.eval_trials,
         "media": False if args.no_media else None,
+        "stop_after": args.stop_after,
     }
     data.update({k: v for k, v in named.items() if v is not None})
     return RunConfig.from_dict(data)
@@ -87,10 +103,19 @@ def main(args: argparse.Namespace) -> int:
         summary = run(args.out, config)
         root = args.out
     for behavior, entry in summary["behaviors"].items():
-        h = entry.get("hierarchy", {})
-        print(
-            f"{behavior}: new modules {entry['discovery']['new']}, "
-            f"integrated success {h.get('successes')}/{h.get('episodes')}"
-        )
+        print(f"{behavior}: {_outcome(entry)}")
     print(f"report: {write_report(root)}")
     return 0
+
+
+def _outcome(entry: dict) -> str:
+    """One behaviour's line of the run's summary."""
+    if "discovery" not in entry:
+        return f"stopped after {entry['stopped_after']}"
+    found = f"new modules {entry['discovery']['new']}"
+    h = entry["hierarchy"]
+    if h:
+        return f"{found}, integrated success {h['successes']}/{h['episodes']}"
+    if entry.get("stopped_after"):
+        return f"{found}, stopped after {entry['stopped_after']}"
+    return f"{found}, not integrated: {entry['not_integrated_because']}"

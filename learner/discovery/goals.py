@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from learner.discovery.binning import CandidateSpaces, bin_centre
+from learner.discovery.binning import CandidateSpaces
 from learner.discovery.config import DiscoveryConfig
 from learner.discovery.histograms import EpisodeBins, SpaceScore
 from learner.discovery.spec import ModuleSpec, VariableGoal
@@ -100,9 +100,10 @@ def _variable_goal(
     if in_space:
         goal_b = goal_bins[name]
     else:  # a variable outside the space joins the goal only when held at a telling value
-        if _spread(name, data.features[at_goal, col]) > config.keep_noise * np.nanmedian(
-            data.noise[at_goal, col]
-        ):
+        noise = data.noise[at_goal, col]
+        if not np.isfinite(noise).any():  # never seen at the goal: it cannot be held there
+            return None
+        if _spread(name, data.features[at_goal, col]) > config.keep_noise * np.nanmedian(noise):
             return None
         held = data.bins[at_goal, col]
         counts = np.bincount(held[held >= 0], minlength=1)
@@ -115,9 +116,7 @@ def _variable_goal(
     if role == "any":
         return VariableGoal(name, "any", None, None, scale)
     goal_values = values[at_goal & (data.bins[:, col] == goal_b)]
-    return goal_region(
-        name, role, goal_values, scale, config.tolerance_quantile, bin_centre(name, goal_b)
-    )
+    return goal_region(name, role, goal_values, scale, config.tolerance_quantile)
 
 
 def _role(
@@ -155,7 +154,7 @@ def _spread(name: str, values: np.ndarray) -> float:
     x = values[np.isfinite(values)]
     if x.size == 0:
         return np.inf
-    centre = _centre(name, x, float(np.median(x)))
+    centre = _centre(name, x)
     d = wrap_angle(x - centre) if name in ANGULAR else x - centre
     return float(np.median(np.abs(d)))
 
@@ -167,25 +166,21 @@ def value_scale(values: np.ndarray) -> float:
 
 
 def goal_region(
-    name: str,
-    role: str,
-    goal_values: np.ndarray,
-    scale: float,
-    quantile: float,
-    fallback: float,
+    name: str, role: str, goal_values: np.ndarray, scale: float, quantile: float
 ) -> VariableGoal:
-    """The goal of one variable: centred on `goal_values` (median; circular mean for angles;
-    `fallback` when none is finite), wide enough for `quantile` of them."""
-    centre = _centre(name, goal_values, fallback)
+    """The goal of one variable: centred on the finite `goal_values` (median; circular mean for
+    angles), wide enough for `quantile` of them; ValueError when none is finite."""
+    goal_values = goal_values[np.isfinite(goal_values)]
+    if goal_values.size == 0:
+        raise ValueError(f"{name}: no observed value at the goal to place a region around")
+    centre = _centre(name, goal_values)
     err = np.abs(VariableGoal(name, "reach", centre, 1.0, scale).error(goal_values))
     tolerance = float(max(np.quantile(err, quantile), 1e-3))
     return VariableGoal(name, role, round(centre, 4), round(tolerance, 4), scale)
 
 
-def _centre(name: str, values: np.ndarray, fallback: float) -> float:
-    values = values[np.isfinite(values)]
-    if values.size == 0:
-        return fallback
+def _centre(name: str, values: np.ndarray) -> float:
+    """Median of finite `values`, their circular mean for an angle."""
     if name in ANGULAR:
         return float(np.angle(np.mean(np.exp(1j * values))))
     return float(np.median(values))

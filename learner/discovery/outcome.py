@@ -63,9 +63,7 @@ def infer_result(
         if values.size == 0:  # never seen at the very end: no region can be placed
             continue
         scale = value_scale(everywhere[:, col])
-        variables.append(
-            goal_region(name, "reach", values, scale, config.tolerance_quantile, np.nan)
-        )
+        variables.append(goal_region(name, "reach", values, scale, config.tolerance_quantile))
     if not variables:
         return None
     return ModuleSpec(

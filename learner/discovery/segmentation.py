@@ -118,9 +118,12 @@ def score_set(
     existing: list[ValueModule],
     watch: WatchConfig,
     margin: int = 10,
-) -> dict:
+) -> dict | None:
     """The remarkable points of every watched episode against the demonstrator's true phase
-    boundaries (ground truth the learner never used), within `margin` samples."""
+    boundaries (ground truth the learner never used), within `margin` samples; None when the
+    demonstrator reported no phases (a person, or a user's class without `phase`)."""
+    if not dataset.phases_known("passer"):
+        return None
     total = SegmentationScore(0, 0, 0)
     for i, trace in enumerate(traces):
         points = remarkable_points(trace, existing, watch)

@@ -61,6 +61,8 @@ class Round:
 class DiscoveryResult:
     specs: list[ModuleSpec]
     rounds: list[Round] = field(default_factory=list)
+    reason: str = ""
+    """Why no further module is warranted, in one line ("nothing warranted yet" says why)."""
 
 
 def score_spaces(
@@ -128,6 +130,40 @@ def _first_valid(
             remaining.remove(chosen)
 
 
+def _why_none(
+    scores: list[SpaceScore],
+    labels: np.ndarray,
+    config: DiscoveryConfig,
+    watch: WatchConfig,
+    found: list[ModuleSpec],
+) -> str:
+    """One line saying why no (further) module is warranted by these scores and labels."""
+    if not labels.any():
+        if found:
+            return "the modules found explain every remarkable event"
+        return (
+            f"nothing remarkable: the attention never rose above {watch.threshold} while the "
+            "demonstrator acted"
+        )
+    if not scores:
+        return "no remarkable sample where the demonstrator had just reached a new state"
+    best = scores[0]
+    if best.corrected < config.min_information:
+        return (
+            f"the most informative space ({' + '.join(best.space)}) explains "
+            f"{best.corrected:.4f} nats beyond chance, below the {config.min_information} a "
+            "module needs"
+        )
+    informative = [s for s in scores if s.corrected >= config.min_information]
+    recurrence = max(s.recurrence for s in informative)
+    if recurrence < config.min_recurrence:
+        return (
+            f"the informative spaces reach their goal in at most {recurrence:.0%} of the "
+            f"demonstrations, below the {config.min_recurrence:.0%} a module needs"
+        )
+    return "no informative space has a variable that the demonstrations reached"
+
+
 @dataclass
 class _RoundState:
     """One round's labels and histograms, valid while the earlier rounds' choices (`key`: their
@@ -192,10 +228,13 @@ class OnlineDiscovery:
             )
             result.rounds.append(Round(scores, chosen, spec, float(np.mean(labels))))
             if spec is None:
+                result.reason = _why_none(scores, labels, self.config, self.watch, result.specs)
                 break
             result.specs.append(spec)
             key = (*key, (chosen.space, chosen.goal_bin))
             previous = state
+        else:
+            result.reason = f"at most {self.config.max_modules} new modules per behaviour"
         return result
 
     def _round(self, index: int, key: tuple, previous: _RoundState | None) -> _RoundState:

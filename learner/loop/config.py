@@ -11,12 +11,16 @@ import dataclasses
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from demonstrators.recorder import DEFAULT_CAST
 from learner.act.dqn import DQNConfig
 from learner.act.options import HierarchyConfig
 from learner.act.practice import PracticeConfig
 from learner.discovery.config import DiscoveryConfig
 from learner.observe.watcher import WatchConfig
 from msl_env.settings import from_dict
+
+STOPS = ("record", "discover", "train")
+"""The stages after which a run may stop (`RunConfig.stop_after`)."""
 
 
 @dataclass(frozen=True)
@@ -40,6 +44,28 @@ class RunConfig:
     hierarchy: HierarchyConfig = field(default_factory=HierarchyConfig)
     media: bool = True
     """Render GIFs of the learned behaviours."""
+    stop_after: str | None = None
+    """Stop every behaviour after this stage (``record``, ``discover``, ``train``; None: the
+    whole loop). A run that stops after discovery watches each later behaviour with the specs
+    found before it, untrained, suppressing attention by their proxy values."""
+
+    def __post_init__(self) -> None:
+        if not self.behaviors:
+            raise ValueError("behaviors must name at least one behaviour")
+        if len(set(self.behaviors)) != len(self.behaviors):
+            raise ValueError(f"behaviors {self.behaviors} name a behaviour twice")
+        unknown = [b for b in self.behaviors if b not in DEFAULT_CAST]
+        if unknown and self.demonstrator is None:
+            raise ValueError(
+                f"unknown behaviour {unknown[0]!r}; known: {sorted(DEFAULT_CAST)} (or give a "
+                "demonstrator of your own, which then plays every behaviour)"
+            )
+        if self.stop_after not in (None, *STOPS):
+            raise ValueError(f"stop_after must be one of {STOPS} or None, got {self.stop_after!r}")
+        for name in ("episodes", "eval_trials"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive int, got {value!r}")
 
     @classmethod
     def quick(cls, **overrides: Any) -> RunConfig:

@@ -44,6 +44,11 @@ from msl_env import SoccerConfig
 from msl_env.files import atomic_write_text
 from msl_env.video import save_gif
 
+NO_RESULT = (
+    "no result was inferred: the demonstrations' final states share nothing that the rest of "
+    "the trajectories lack, so there is nothing for a hierarchy to reproduce"
+)
+
 
 def _bar(total: int, desc: str) -> tqdm:
     return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True)
@@ -70,24 +75,51 @@ class BehaviorStages:
             self.folder.mark(name)
 
     def run(self) -> dict:
-        """Every stage in turn; returns the behaviour's entry of the run summary."""
+        """Every stage in turn (up to `RunConfig.stop_after`); returns the behaviour's entry of
+        the run summary."""
         self._once("record", self.record)
+        if self.config.stop_after == "record":
+            return {"stopped_after": "record"}
         dataset = DemonstrationSet.load(self.folder.demos(self.behavior))
         self._once("discover", lambda: self.discover(dataset))
         disc = self.folder.discovery(self.behavior)
-        modules = {}
+        entry = {
+            "discovery": {k: disc[k] for k in ("existing", "new", "stable_since_episode")},
+            "modules": {},
+            "hierarchy": None,
+            "training_env_steps": 0,
+        }
+        if self.config.stop_after == "discover":
+            return {**entry, "stopped_after": "discover"}
         for k, name in enumerate(disc["new"]):
             self._once(f"train:{name}", lambda name=name, k=k: self.train(name, k))
-            modules[name] = self.folder.training(name)["evaluation"]
-        self._once("hierarchy", lambda: self.integrate(dataset))
-        if self.config.media:
-            self._once("media", lambda: self.media(disc["new"]))
-        return {
-            "discovery": {k: disc[k] for k in ("existing", "new", "stable_since_episode")},
-            "modules": modules,
-            "hierarchy": self.folder.hierarchy(self.behavior)["evaluation"],
-            "training_env_steps": self._acquisition_steps(disc["new"]),
-        }
+            entry["modules"][name] = self.folder.training(name)["evaluation"]
+        integrated = disc["result"] is not None and self.config.stop_after != "train"
+        if integrated:
+            self._once("hierarchy", lambda: self.integrate(dataset))
+            entry["hierarchy"] = self.folder.hierarchy(self.behavior)["evaluation"]
+        elif disc["result"] is None:
+            entry["not_integrated_because"] = NO_RESULT
+        if self.config.media and self.config.stop_after is None:
+            self._once("media", lambda: self.media(disc["new"], integrated))
+        entry["training_env_steps"] = self._acquisition_steps(disc["new"], integrated)
+        if self.config.stop_after is not None:
+            entry["stopped_after"] = self.config.stop_after
+        return entry
+
+    def _known_modules(self) -> list:
+        """What the observer already knows when it watches this behaviour: every trained module
+        of the repertoire, and, in a run that stops before training, the specs discovered for
+        the behaviours before it (their proxy values stand in for a learned value,
+        `learner.discovery.spec`)."""
+        trained = load_modules(self.folder.repertoire)
+        names = {m.name for m in trained}
+        untrained = []
+        for behavior in self.config.behaviors[: self.config.behaviors.index(self.behavior)]:
+            for name in self.folder.discovery(behavior)["new"]:
+                if name not in names:
+                    untrained.append(ModuleSpec.from_json(self.folder.spec(name).read_text()))
+        return trained + untrained
 
     # ------------------------------------------------------------------------------- stages
     def record(self) -> None:
@@ -103,7 +135,7 @@ class BehaviorStages:
 
     def discover(self, dataset: DemonstrationSet) -> None:
         config, folder = self.config, self.folder
-        existing = load_modules(folder.repertoire)
+        existing = self._known_modules()
         camera = CameraNoise.from_sensor(self.env_config.sensor)
         with _bar(dataset.n_episodes, f"watch {self.behavior}") as bar:
             watched = watch(
@@ -116,12 +148,11 @@ class BehaviorStages:
                 on_episode=lambda _: bar.update(),
             )
         result = infer_result(watched.traces, config.discovery, self.behavior)
-        if result is None:
-            raise ValueError(f"no common result found in the {self.behavior!r} demonstrations")
         specs = with_observed_starts(watched.traces, watched.found.specs, config.watch)
         for spec in specs:
             atomic_write_text(folder.spec(spec.name), spec.to_json())
-        atomic_write_text(folder.result(self.behavior), result.to_json())
+        if result is not None:
+            atomic_write_text(folder.result(self.behavior), result.to_json())
         summary = {
             "behavior": self.behavior,
             "existing": [m.name for m in existing],
@@ -129,7 +160,8 @@ class BehaviorStages:
             "rounds": discovery_summary(watched.found),
             "online": watched.decisions,
             "stable_since_episode": stable_since(watched.decisions),
-            "result": result.to_dict(),
+            "result": None if result is None else result.to_dict(),
+            "nothing_new_because": watched.found.reason if not specs else None,
             "segmentation": score_set(dataset, watched.traces, existing, config.watch),
         }
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
@@ -206,14 +238,16 @@ class BehaviorStages:
             f"{self.behavior}.json",
         )
 
-    def media(self, new_modules: list[str], tries: int = 5) -> None:
+    def media(self, new_modules: list[str], integrated: bool, tries: int = 5) -> None:
         """``media/<module>.gif`` for the behaviour's new modules (from an observed start) and
-        ``media/<behavior>.gif`` (the integrated behaviour)."""
+        ``media/<behavior>.gif`` (the integrated behaviour, when there is one)."""
         folder, config = self.folder, self.config
         for name in new_modules:
             module = load_module(folder.repertoire, name)
             frames = module_frames(module, seed=config.seed, env_config=self.env_config)
             save_gif(frames, folder.media(name), fps=10)
+        if not integrated:
+            return
         hierarchy = load_hierarchy(
             folder.repertoire,
             self.behavior.upper(),
@@ -236,8 +270,10 @@ class BehaviorStages:
             arrays[f"remarkable_{i}"] = t.remarkable(existing, watch_config)
         self.folder.write_arrays(self.folder.watched(self.behavior), arrays)
 
-    def _acquisition_steps(self, new_modules: list[str]) -> int:
+    def _acquisition_steps(self, new_modules: list[str], integrated: bool) -> int:
         """Env steps spent acquiring the behaviour: its new modules' practice plus its
         hierarchy."""
         steps = sum(self.folder.training(n)["env_steps"] for n in new_modules)
-        return int(steps + self.folder.hierarchy(self.behavior)["stats"]["env_steps"])
+        if integrated:
+            steps += self.folder.hierarchy(self.behavior)["stats"]["env_steps"]
+        return int(steps)

@@ -73,12 +73,20 @@ class RunFolder:
         atomic_write_text(self.path(*parts), json.dumps(data, indent=2, default=_json_default))
 
     def read_json(self, *parts: str) -> Any:
-        return json.loads(self.root.joinpath(*parts).read_text())
+        """The JSON file at `parts`; a missing or damaged one raises an error naming it."""
+        path = self.root.joinpath(*parts)
+        try:
+            return json.loads(path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(
+                f"{path} is missing: {self.root} is not a complete run folder"
+            ) from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise ValueError(f"{path} is damaged (not JSON: {err})") from None
 
     def read_json_if_any(self, *parts: str) -> Any:
         """The JSON at `parts`, or None when the file is not there (yet)."""
-        path = self.root.joinpath(*parts)
-        return json.loads(path.read_text()) if path.exists() else None
+        return self.read_json(*parts) if self.root.joinpath(*parts).exists() else None
 
     def discovery(self, behavior: str) -> dict:
         return self.read_json("discovery", f"{behavior}.json")
@@ -95,8 +103,10 @@ class RunFolder:
 
     # ------------------------------------------------------------------------------- ledger
     def done(self) -> set[str]:
-        ledger = self.root / "state.json"
-        return set(json.loads(ledger.read_text())["done"]) if ledger.exists() else set()
+        ledger = self.read_json_if_any("state.json") or {"done": []}
+        if not isinstance(ledger, dict) or not isinstance(ledger.get("done"), list):
+            raise ValueError(f"{self.root / 'state.json'} is damaged: no list of finished stages")
+        return set(ledger["done"])
 
     def mark(self, stage: str) -> None:
         done = sorted(self.done() | {stage})

@@ -92,15 +92,18 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
     lines = [f"## {behavior}", ""]
     disc = folder.read_json_if_any("discovery", f"{behavior}.json")
     if disc:
-        seg, result = disc.get("segmentation"), ModuleSpec.from_dict(disc["result"])
+        seg = disc.get("segmentation")
+        result = ModuleSpec.from_dict(disc["result"]) if disc.get("result") else None
         lines += [
             f"Repertoire before watching: {disc['existing'] or 'empty'}; new modules: "
             f"{disc['new'] or 'none'}; the choice stopped changing after episode "
             f"{disc['stable_since_episode']}.",
             "",
-            f"Inferred result (the hierarchy's reward): {_goals(result)}.",
+            f"Inferred result (the hierarchy's reward): {_goals(result) if result else 'none'}.",
             "",
         ]
+        if not disc["new"] and disc.get("nothing_new_because"):
+            lines += [f"No new module: {disc['nothing_new_because']}.", ""]
         if seg:
             lines += [
                 f"Segmentation against the true phases (within {seg['margin_s']} s): precision "
@@ -117,6 +120,8 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
         curves[name] = [(DECISION_REPEAT * p["frames"], p["success_rate"]) for p in points]
         returns[name] = [(DECISION_REPEAT * p["frames"], p["mean_return"]) for p in points]
     h = entry.get("hierarchy")
+    if not h and entry.get("not_integrated_because"):
+        lines += [f"Not integrated: {entry['not_integrated_because']}.", ""]
     if h:
         lines.append(_row(f"integrated {behavior} (env success)", h))
         curves[f"hierarchy {behavior}"] = [

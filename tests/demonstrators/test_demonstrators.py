@@ -17,8 +17,10 @@ from demonstrators import (
     IdlePolicy,
     PassPolicy,
     Policy,
+    PolicyError,
     ReceivePolicy,
     ShootPolicy,
+    UserPolicy,
     WatchPolicy,
     make_policy,
     record,
@@ -174,10 +176,12 @@ def test_registered_names_make_their_policies(name, agent, cls):
 
 
 def test_an_import_path_makes_a_users_policy():
-    """``module:Class`` imports the class and calls it with the agent."""
+    """``module:Class`` imports the class and calls it with the agent; the user's object is
+    wrapped so that every call into it is guarded."""
     policy = make_policy(f"{__name__}:StandStill", "passer")
-    assert isinstance(policy, StandStill)
-    assert policy.agent == "passer"
+    assert isinstance(policy, UserPolicy) and isinstance(policy, Policy)
+    assert isinstance(policy.policy, StandStill)
+    assert policy.policy.agent == "passer"
 
 
 def test_a_registered_factory_is_found_by_name(monkeypatch):
@@ -185,7 +189,7 @@ def test_a_registered_factory_is_found_by_name(monkeypatch):
     monkeypatch.setattr(policy_module, "_REGISTRY", dict(policy_module._REGISTRY))
     register_policy("stand-still", StandStill)
     assert "stand-still" in registered_policies()
-    assert isinstance(make_policy("stand-still", "observer"), StandStill)
+    assert isinstance(make_policy("stand-still", "observer").policy, StandStill)
 
 
 @pytest.mark.parametrize(
@@ -204,9 +208,9 @@ def test_unknown_agent_raises_value_error():
 
 
 @pytest.mark.parametrize("name", [f"{__name__}:Mute", "stand-in"])
-def test_an_object_lacking_the_protocol_raises_type_error(name, monkeypatch):
+def test_an_object_lacking_the_protocol_raises_a_policy_error(name, monkeypatch):
     """A class without `act` (by import path) or a factory returning a plain object."""
     monkeypatch.setattr(policy_module, "_REGISTRY", dict(policy_module._REGISTRY))
     register_policy("stand-in", lambda agent: object())
-    with pytest.raises(TypeError, match=re.escape(repr(name))):
+    with pytest.raises(PolicyError, match=re.escape(repr(name)) + ".*no act"):
         make_policy(name, "passer")

@@ -1,0 +1,121 @@
+"""Discovery on every recording seed, through the command line a user types.
+
+For each recording seed s (default 0-19) and each behaviour (pass, shoot):
+
+- ``msl-learn observe --behavior B --episodes 41 --seed s`` then ``msl-learn discover`` on it
+  (empty repertoire), and
+- ``msl-learn run --behaviors pass,shoot --seed s --stop-after discover --no-media``: the loop up
+  to the end of discovery (the shots watched with the passes' specs suppressing attention).
+
+Counted: crashes (a non-zero exit status or an exception), and Table I
+(`learner.report.table_one.matches`): passes must give the paper's LM1 and LM2; shots with an
+empty repertoire LM3 (beside an approach), shots in the loop LM3 and no second approach.
+
+Run (about 15 minutes on 2 cores)::
+
+    python bench/discovery_seeds.py [--seeds 0-19] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from learner import cli
+from learner.discovery.spec import ModuleSpec
+from learner.report.table_one import matches
+
+EXPECTED = {"pass": ("LM1", "LM2"), "shoot": ("LM3",)}
+"""The paper's modules each behaviour must yield."""
+
+
+def _cli(argv: list[str]) -> tuple[int, str]:
+    """Run one command in-process, its output captured; an exception counts as exit 99."""
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = cli.main(argv)
+    except BaseException as exc:  # a traceback is exactly what this bench counts
+        return 99, f"{type(exc).__name__}: {exc}"
+    return code, (err.getvalue().strip().splitlines() or [""])[-1]
+
+
+def _specs(folder: Path, names: list[str] | None = None) -> list[ModuleSpec]:
+    paths = (
+        sorted(folder.glob("LM*.json")) if names is None else [folder / f"{n}.json" for n in names]
+    )
+    return [ModuleSpec.from_json(p.read_text()) for p in paths]
+
+
+def _table_one(behavior: str, specs: list[ModuleSpec], with_repertoire: bool) -> bool:
+    found = all(any(matches(s, m) for s in specs) for m in EXPECTED[behavior])
+    if behavior == "shoot" and with_repertoire:  # the approach is known: no second one
+        found = found and not any(matches(s, "LM1") for s in specs)
+    return found
+
+
+def sweep(seeds: list[int], root: Path) -> dict:
+    rows = []
+    for seed in seeds:
+        row = {"seed": seed}
+        for behavior in EXPECTED:
+            demos, found = root / f"{behavior}{seed}.npz", root / f"{behavior}{seed}"
+            code, last = _cli(
+                ["observe", "--behavior", behavior, "--seed", str(seed), "--out", str(demos)]
+            )
+            if code == 0:
+                code, last = _cli(["discover", str(demos), "--out", str(found)])
+            row[f"discover {behavior}"] = (
+                _table_one(behavior, _specs(found), False) if code == 0 else f"exit {code}: {last}"
+            )
+        run = root / f"run{seed}"
+        argv = ["run", "--seed", str(seed), "--stop-after", "discover", "--no-media"]
+        code, last = _cli([*argv, "--out", str(run)])
+        for behavior in EXPECTED:
+            if code:
+                row[f"run {behavior}"] = f"exit {code}: {last}"
+                continue
+            new = json.loads((run / "summary.json").read_text())["behaviors"][behavior]
+            specs = _specs(run / "specs", new["discovery"]["new"])
+            row[f"run {behavior}"] = _table_one(behavior, specs, behavior == "shoot")
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    columns = [c for c in rows[0] if c != "seed"]
+    return {
+        c: {
+            "table_one": sum(r[c] is True for r in rows),
+            "crashes": sum(isinstance(r[c], str) for r in rows),
+            "of": len(rows),
+        }
+        for c in columns
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", default="0-19", help="a range a-b or a list a,b,c")
+    parser.add_argument("--keep", type=Path, help="keep the recordings and outputs here")
+    args = parser.parse_args()
+    if "-" in args.seeds:
+        lo, hi = map(int, args.seeds.split("-"))
+        seeds = list(range(lo, hi + 1))
+    else:
+        seeds = [int(s) for s in args.seeds.split(",")]
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="seeds-") as tmp:
+        root = args.keep or Path(tmp)
+        root.mkdir(parents=True, exist_ok=True)
+        totals = sweep(seeds, root)
+    print(f"\n{'path':16} {'Table I':>8} {'crashes':>8}   (of {len(seeds)} recording seeds)")
+    for column, t in totals.items():
+        print(f"{column:16} {t['table_one']:>8} {t['crashes']:>8}")
+    print(f"{time.perf_counter() - started:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
