@@ -73,6 +73,13 @@ _RELATIONS: dict[str, tuple[tuple[str, str, str, float], ...]] = {
         ("bearing", "ball", "subject", -1.0),
     ),
     "ball_goal_distance": (("distance", "goal", "ball", 1.0),),
+    "own_goal_distance": (("distance", "own_goal", "subject", 1.0),),
+    "own_goal_angle": (("bearing", "own_goal", "subject", 1.0),),
+    "ball_own_goal_angle": (
+        ("bearing", "own_goal", "subject", 1.0),
+        ("bearing", "ball", "subject", -1.0),
+    ),
+    "ball_own_goal_distance": (("distance", "own_goal", "ball", 1.0),),
 }
 """Each relational feature as a signed sum of terms (kind, to, from): the distance between two
 object centres, or the bearing of one seen from the subject (in the subject's frame). Offsets
@@ -108,6 +115,7 @@ def feature_noise_std(
         ("subject", subject, 2 * r),
         ("receiver", receiver, 2 * r),
         ("goal", "opponent_goal", r),
+        ("own_goal", "own_goal", r),
     ):
         distance = get[f"{obj}.distance"] + offset
         z = distance * np.exp(1j * get[f"{obj}.bearing"])

@@ -1,9 +1,12 @@
 """Demonstrator-centric state variables, computed from what the observer's camera saw.
 
 The learner never reads the true state. From the observer's egocentric observation it places
-the ball, the demonstrator, the receiver and the opponent goal in its own frame, then expresses
-the scene as the demonstrator would sense it (the paper's "state variables"): distances between
-surfaces in m, angles in rad wrapped to (-pi, pi], 0 = straight ahead of the demonstrator.
+the ball, the demonstrator, the other robot (the receiver) and both goals in its own frame, then
+expresses the scene as the demonstrator would sense it (the paper's "state variables"): distances
+between surfaces in m, angles in rad wrapped to (-pi, pi], 0 = straight ahead of the
+demonstrator. Every object X the demonstrator relates to gives the same four variables: its
+distance and direction, the angle between it and the ball (0: ball and X line up) and the ball's
+distance to it.
 
 ==========================  ===================================================================
 ``ball_distance``           ball surface to demonstrator surface
@@ -16,13 +19,22 @@ surfaces in m, angles in rad wrapped to (-pi, pi], 0 = straight ahead of the dem
 ``goal_angle``              direction of the goal
 ``ball_goal_angle``         goal direction minus ball direction (0: ball and goal line up)
 ``ball_goal_distance``      ball surface to the goal-mouth centre
+``own_goal_distance``       demonstrator surface to the centre of its own goal mouth
+``own_goal_angle``          direction of the own goal
+``ball_own_goal_angle``     own-goal direction minus ball direction (pi: the demonstrator
+                            stands between the ball and its goal, facing the ball)
+``ball_own_goal_distance``  ball surface to the own goal-mouth centre
 ``ball_speed``              ground speed of the ball, m/s (ego-motion compensated tracking)
 ==========================  ===================================================================
 
 `demonstrator_features(obs, "passer")` computes them for another robot seen by the observer;
 `own_features(obs)` computes the same variables for the observer itself from its own view, which
-is how a learned module later acts on what it learned by watching. A variable is NaN when an
-object it needs was not seen. Nothing here imports pymunk.
+is how a learned module later acts on what it learned by watching; `true_features(states)`
+computes them from the true world state (ground truth for scoring, never for learning). A
+variable is NaN when an object it needs was not seen. The third robot, the observer itself, is
+no relation of the demonstrator's: in its own practice the observer takes the demonstrator's
+place, so a relation to the observer could never be evaluated there. Nothing here imports
+pymunk.
 """
 
 from __future__ import annotations
@@ -31,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from msl_env import SoccerConfig, observation_layout, wrap_angle
+from msl_env import SoccerConfig, observation_layout, state_layout, wrap_angle
 from msl_env.tracking import DEFAULT_SMOOTHING, BallTracker, ego_velocity
 
 FEATURES: tuple[str, ...] = (
@@ -45,12 +57,14 @@ FEATURES: tuple[str, ...] = (
     "goal_angle",
     "ball_goal_angle",
     "ball_goal_distance",
+    "own_goal_distance",
+    "own_goal_angle",
+    "ball_own_goal_angle",
+    "ball_own_goal_distance",
     "ball_speed",
 )
 """The contract: every feature matrix has these columns in this order."""
-ANGULAR: frozenset[str] = frozenset(
-    {"ball_angle", "receiver_angle", "ball_receiver_angle", "goal_angle", "ball_goal_angle"}
-)
+ANGULAR: frozenset[str] = frozenset(name for name in FEATURES if name.endswith("_angle"))
 """Features that are angles (wrapped; unwrap them before fitting a trajectory)."""
 KIND: dict[str, str] = {name: "angle" if name in ANGULAR else "distance" for name in FEATURES}
 KIND["ball_speed"] = "speed"
@@ -96,7 +110,7 @@ class _Scene:
 
         self.get = get
         self.ball = centre("ball", r + rb)
-        self.goal = centre("opponent_goal", r)
+        self.goals = {"goal": centre("opponent_goal", r), "own_goal": centre("own_goal", r)}
         self.robot = {}
         self.heading = {}
         for name in ("passer", "receiver", "observer"):
@@ -111,28 +125,33 @@ class _Scene:
 
 
 def _relational(
-    scene: _Scene, origin: np.ndarray, heading: np.ndarray, receiver: np.ndarray, geometry: Geometry
+    ball: np.ndarray,
+    receiver: np.ndarray,
+    goals: dict[str, np.ndarray],
+    origin: np.ndarray,
+    heading: np.ndarray,
+    geometry: Geometry,
 ) -> np.ndarray:
-    """The first ten features for a subject at `origin` facing `heading` (observer frame)."""
+    """(T, len(FEATURES) - 1) every feature but the ball speed for a subject at `origin` facing
+    `heading`, from the centres (complex, any one frame) of the ball, the receiver and the goals;
+    NaN wherever an object is unseen (NaN)."""
     r, rb = geometry.robot_radius, geometry.ball_radius
     to_subject = np.exp(-1j * heading)
-    ball = (scene.ball - origin) * to_subject
-    recv = (receiver - origin) * to_subject
-    goal = (scene.goal - origin) * to_subject
-    ball_angle, receiver_angle, goal_angle = np.angle(ball), np.angle(recv), np.angle(goal)
+    seen_ball = (ball - origin) * to_subject
+    ball_angle = np.angle(seen_ball)
+    columns = [np.abs(seen_ball) - r - rb, ball_angle]
+    others = [("receiver", receiver, 2 * r, r + rb)]
+    others += [(name, goals[name], r, rb) for name in ("goal", "own_goal")]
     with np.errstate(invalid="ignore"):
-        columns = [
-            np.abs(ball) - r - rb,
-            ball_angle,
-            np.abs(recv) - 2 * r,
-            receiver_angle,
-            wrap_angle(receiver_angle - ball_angle),
-            np.abs(receiver - scene.ball) - r - rb,
-            np.abs(goal) - r,
-            goal_angle,
-            wrap_angle(goal_angle - ball_angle),
-            np.abs(scene.goal - scene.ball) - rb,
-        ]
+        for _, centre, offset, ball_offset in others:
+            seen = (centre - origin) * to_subject
+            angle = np.angle(seen)
+            columns += [
+                np.abs(seen) - offset,
+                angle,
+                wrap_angle(angle - ball_angle),
+                np.abs(centre - ball) - ball_offset,
+            ]
     out = np.stack(columns, axis=-1)
     # np.angle(nan) is nan but keep the mask explicit for the angle differences
     return np.where(np.isnan(out), np.nan, out)
@@ -145,8 +164,9 @@ def relational_features(
     geometry: Geometry | None = None,
     agent: str = "observer",
 ) -> np.ndarray:
-    """(T, 10) the features that need only the current sample (all but ``ball_speed``) of
-    `subject` (None: `agent` itself) from `agent`'s observations; rows need not be a time series."""
+    """(T, len(FEATURES) - 1) the features that need only the current sample (all but
+    ``ball_speed``) of `subject` (None: `agent` itself) from `agent`'s observations; rows need
+    not be a time series."""
     geometry = geometry or Geometry()
     scene = _Scene(_as_batch(observations), geometry, agent)
     _check_robot(scene, receiver)
@@ -156,7 +176,39 @@ def relational_features(
     else:
         _check_robot(scene, subject)
         origin, heading = scene.robot[subject], scene.heading[subject]
-    return _relational(scene, origin, heading, scene.robot[receiver], geometry)
+    return _relational(scene.ball, scene.robot[receiver], scene.goals, origin, heading, geometry)
+
+
+def true_features(
+    states: np.ndarray,
+    config: SoccerConfig,
+    subject: str = "passer",
+    receiver: str = "receiver",
+) -> np.ndarray:
+    """(T, len(FEATURES)) the variables of `subject` from true world states (`state_layout`):
+    what the scripted demonstrators' declared sub-goals are scored against; never an input to
+    the learner."""
+    get = state_layout().decode(np.asarray(states, dtype=float))
+
+    def centre(name: str) -> np.ndarray:
+        return get[f"{name}.x"] + 1j * get[f"{name}.y"]
+
+    half = config.field.half_length
+    goals = {
+        "goal": np.full(len(get["ball.x"]), half + 0j),
+        "own_goal": np.full(len(get["ball.x"]), -half + 0j),
+    }
+    absent = get[f"{receiver}.present"] < 0.5
+    relational = _relational(
+        centre("ball"),
+        np.where(absent, np.nan + 0j, centre(receiver)),
+        goals,
+        centre(subject),
+        get[f"{subject}.heading"],
+        Geometry.from_config(config),
+    )
+    speed = np.hypot(get["ball.vx"], get["ball.vy"])
+    return np.concatenate([relational, speed[:, None]], axis=1)
 
 
 def demonstrator_features(
@@ -236,9 +288,9 @@ class OnlineFeatures:
         else:
             _check_robot(scene, self.subject)
             origin, heading = scene.robot[self.subject], scene.heading[self.subject]
-        relational = _relational(scene, origin, heading, scene.robot[self.receiver], self.geometry)[
-            0
-        ]
+        relational = _relational(
+            scene.ball, scene.robot[self.receiver], scene.goals, origin, heading, self.geometry
+        )[0]
         ball = scene.ball[0]
         v = self.tracker.update(
             None if np.isnan(ball) else np.array([ball.real, ball.imag]), scene.odometry[0]

@@ -20,7 +20,7 @@ ANGLES = np.array([name in ANGULAR for name in RELATIONAL])
 
 
 def readings(camera: CameraNoise, obs: np.ndarray) -> list[tuple[int, np.ndarray]]:
-    """(column, per-sample std) of every camera reading of the ball, both robots and the goal,
+    """(column, per-sample std) of every camera reading of the ball, both robots and both goals,
     the receiver's heading included (no variable uses it)."""
     g = Geometry()
     r, rb = g.robot_radius, g.ball_radius
@@ -30,6 +30,7 @@ def readings(camera: CameraNoise, obs: np.ndarray) -> list[tuple[int, np.ndarray
         ("passer", 2 * r),
         ("receiver", 2 * r),
         ("opponent_goal", r),
+        ("own_goal", r),
     ):
         centre = obs[:, LAYOUT.index(f"{obj}.distance")] + offset
         out.append(

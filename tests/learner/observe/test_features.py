@@ -22,14 +22,15 @@ from learner.observe.features import (
     feature_index,
     own_features,
     relational_features,
+    true_features,
 )
-from msl_env import SensorConfig, SoccerConfig, observation_layout, wrap_angle
+from msl_env import AGENTS, SensorConfig, SoccerConfig, observation_layout, state_layout, wrap_angle
 from msl_env.sensors import OmniCamera
 
 R, RB = 0.25, 0.11  # robot and ball radius of the default config
 GOAL = complex(9.0, 0.0)  # centre of the opponent goal mouth
 NON_GOAL = [FEATURES.index(n) for n in FEATURES[:6]]  # need neither goal nor ball speed
-RELATIONAL = list(range(10))  # every feature but ball_speed
+RELATIONAL = list(range(len(FEATURES) - 1))  # every feature but ball_speed
 ANGLE_COLUMNS = [FEATURES.index(n) for n in sorted(ANGULAR)]
 CAMERA = OmniCamera(SoccerConfig(sensor=SensorConfig(noise=False)))
 OBSERVER = observation_layout("observer")
@@ -50,7 +51,7 @@ def observe(
 
 
 def truth(passer, receiver, ball) -> np.ndarray:
-    """The ten relational features of `passer` computed from the true world geometry."""
+    """The relational features of `passer` computed from the true world geometry."""
     me, recv, b = complex(*passer[:2]), complex(*receiver[:2]), complex(*ball)
     heading = passer[2]
 
@@ -58,6 +59,7 @@ def truth(passer, receiver, ball) -> np.ndarray:
         return float(wrap_angle(math.atan2(z.imag, z.real) - heading))
 
     ball_a, recv_a, goal_a = direction(b - me), direction(recv - me), direction(GOAL - me)
+    own_a = direction(-GOAL - me)
     return np.array(
         [
             abs(b - me) - R - RB,
@@ -70,6 +72,10 @@ def truth(passer, receiver, ball) -> np.ndarray:
             goal_a,
             float(wrap_angle(goal_a - ball_a)),
             abs(GOAL - b) - RB,
+            abs(-GOAL - me) - R,
+            own_a,
+            float(wrap_angle(own_a - ball_a)),
+            abs(-GOAL - b) - RB,
         ]
     )
 
@@ -112,7 +118,7 @@ def assume_scene(passer, receiver, observer, ball) -> np.ndarray:
     """Observations of a physical scene in which the observer sees ball, passer and receiver."""
     assume(well_separated([passer, receiver, observer], ball))
     obs = observe(passer, receiver, observer, ball)
-    assume(visible(obs[2], "observer", ("ball", "passer", "receiver", "opponent_goal")))
+    assume(visible(obs[2], "observer", ("ball", "passer", "receiver", "opponent_goal", "own_goal")))
     return obs
 
 
@@ -125,7 +131,8 @@ SCENE_SETTINGS = settings(
 
 
 def test_feature_names_order_and_kinds_are_the_contract() -> None:
-    """11 features in this exact order; 5 angles; ball_speed is the one speed, 5 distances."""
+    """15 features in this exact order: the ball, then four per object (the receiver, the
+    opponent goal, the own goal), the ball speed last; 7 angles, 7 distances, 1 speed."""
     assert FEATURES == (
         "ball_distance",
         "ball_angle",
@@ -137,29 +144,41 @@ def test_feature_names_order_and_kinds_are_the_contract() -> None:
         "goal_angle",
         "ball_goal_angle",
         "ball_goal_distance",
+        "own_goal_distance",
+        "own_goal_angle",
+        "ball_own_goal_angle",
+        "ball_own_goal_distance",
         "ball_speed",
     )
     assert (
         frozenset(
-            {"ball_angle", "receiver_angle", "ball_receiver_angle", "goal_angle", "ball_goal_angle"}
+            {
+                "ball_angle",
+                "receiver_angle",
+                "ball_receiver_angle",
+                "goal_angle",
+                "ball_goal_angle",
+                "own_goal_angle",
+                "ball_own_goal_angle",
+            }
         )
         == ANGULAR
     )
     assert set(KIND) == set(FEATURES)
     assert [n for n in FEATURES if KIND[n] == "angle"] == [n for n in FEATURES if n in ANGULAR]
     assert [n for n in FEATURES if KIND[n] == "speed"] == ["ball_speed"]
-    assert sum(KIND[n] == "distance" for n in FEATURES) == 5
+    assert sum(KIND[n] == "distance" for n in FEATURES) == 7
     assert angular_mask().tolist() == [n in ANGULAR for n in FEATURES]
-    assert [feature_index(n) for n in FEATURES] == list(range(11))
+    assert [feature_index(n) for n in FEATURES] == list(range(15))
     with pytest.raises(ValueError, match="ball_height"):
         feature_index("ball_height")
 
 
 def test_every_feature_matrix_has_the_contract_columns() -> None:
     obs = observe((0.0, 0.0, 0.0), (3.0, 2.0, 0.0), (-2.0, -3.0, 1.0), (1.0, 0.0))
-    assert demonstrator_features(obs[2:3]).shape == (1, 11)
-    assert own_features(obs[0:1], agent="passer").shape == (1, 11)
-    assert relational_features(obs[2:3]).shape == (1, 10)
+    assert demonstrator_features(obs[2:3]).shape == (1, len(FEATURES))
+    assert own_features(obs[0:1], agent="passer").shape == (1, len(FEATURES))
+    assert relational_features(obs[2:3]).shape == (1, len(FEATURES) - 1)
 
 
 # --- values ----------------------------------------------------------------------------------
@@ -205,6 +224,8 @@ BALL_COLUMNS = [
     "ball_receiver_distance",
     "ball_goal_angle",
     "ball_goal_distance",
+    "ball_own_goal_angle",
+    "ball_own_goal_distance",
     "ball_speed",
 ]
 RECEIVER_COLUMNS = [
@@ -257,12 +278,17 @@ def test_absent_receiver_makes_exactly_the_receiver_variables_nan() -> None:
 
 
 def test_unseen_demonstrator_makes_exactly_its_own_relations_nan() -> None:
-    """The receiver hides the passer: the 8 variables measured from the passer are NaN; the
+    """The receiver hides the passer: the 11 variables measured from the passer are NaN; the
     ball-to-receiver and ball-to-goal distances and the ball speed do not need it."""
     obs = observe((6.0, 0.0, 0.0), (3.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.5))
     assert OBSERVER.get(obs[2], "passer.visible") == 0.0
     f = demonstrator_features(two_samples(obs[2]))[1]
-    independent = ["ball_receiver_distance", "ball_goal_distance", "ball_speed"]
+    independent = [
+        "ball_receiver_distance",
+        "ball_goal_distance",
+        "ball_own_goal_distance",
+        "ball_speed",
+    ]
     assert nan_columns(f) == [n for n in FEATURES if n not in independent]
 
 
@@ -291,7 +317,7 @@ def test_bad_inputs_raise_value_error_naming_them() -> None:
 def test_features_do_not_depend_on_where_the_observer_stands(
     passer, receiver, observer, other, ball
 ) -> None:
-    """Moving the observer to another pose changes its whole view but not the passer's ten
+    """Moving the observer to another pose changes its whole view but not the passer's
     relational variables (to 1e-4 m / rad: float32 observations)."""
     first = assume_scene(passer, receiver, observer, ball)
     second = assume_scene(passer, receiver, other, ball)
@@ -341,6 +367,25 @@ def test_own_features_equal_the_features_an_observer_sees(passer, receiver, obse
     own = own_features(obs[0:1], agent="passer")[0]
     seen = demonstrator_features(obs[2:3])[0]
     assert_features_close(own, seen, RELATIONAL, 1e-4)
+
+
+@SCENE_SETTINGS
+@given(passer=pose, receiver=pose, observer=pose, ball=point)
+def test_true_features_are_what_a_noiseless_camera_sees(passer, receiver, observer, ball) -> None:
+    """`true_features` from the world state equals the observer's features of the passer with
+    the noise off (1e-4: float32 observations): scoring against the ground truth scores the
+    same variables the observer learns from."""
+    obs = assume_scene(passer, receiver, observer, ball)
+    state = np.zeros(state_layout().size)
+    named = state_layout()
+    for agent, pose_ in zip(AGENTS, (passer, receiver, observer), strict=True):
+        for field, value in zip(("x", "y", "heading"), pose_, strict=True):
+            state[named.index(f"{agent}.{field}")] = value
+        state[named.index(f"{agent}.present")] = 1.0
+    state[named.index("ball.x")], state[named.index("ball.y")] = ball
+    truth = true_features(state[None], SoccerConfig())[0]
+    assert_features_close(truth, demonstrator_features(obs[2:3])[0], RELATIONAL, 1e-4)
+    assert truth[-1] == 0.0  # the ball at rest
 
 
 # --- online == batch -------------------------------------------------------------------------
