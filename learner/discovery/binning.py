@@ -101,6 +101,11 @@ class CandidateSpaces:
         """(len(FEATURES), len(spaces)) mixed-radix weight of each feature in each space."""
         return _strides(self.spaces)
 
+    @cached_property
+    def membership(self) -> np.ndarray:
+        """(len(FEATURES), len(spaces)) int: 1 where the feature belongs to the space."""
+        return (self._strides > 0).astype(np.int64)
+
     def size(self, space: tuple[str, ...]) -> int:
         """Number of joint bins of `space`."""
         return int(np.prod([n_bins(n) for n in space]))

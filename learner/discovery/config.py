@@ -18,6 +18,12 @@ class DiscoveryConfig:
 
     variables: tuple[str, ...] = CANDIDATES
     """Candidate variables (`CANDIDATES` by default)."""
+    arrival: str = "entry"
+    """When a remarkable sample counts for a candidate space: ``entry``, the demonstrator has
+    just entered the space's bin and stays (`learner.discovery.histograms.entered`), or
+    ``settle``, the space's variables have settled after one of them moved by a resolution
+    since the segment began (`learner.discovery.histograms.settling`; docs/method.md compares
+    the two)."""
     max_size: int = 3
     """Largest candidate space (the paper's spaces have up to three variables)."""
     surrogates: int = 20
@@ -34,20 +40,26 @@ class DiscoveryConfig:
     smaller_within: float = 0.1
     """A space with fewer variables wins when it scores at least (1 - this) x the best."""
     arbitrary_share: float = 0.5
-    """A variable of the chosen space has role ``any`` when, among the samples that reached the
-    goal in every other variable, fewer than this share are in its goal bin (it could be
-    anything); otherwise ``reach`` when at least this share of the goal samples changed its bin
-    on the way in, else ``keep`` (held there all along, as the turn keeps the ball at the
+    """A variable of the chosen space has role ``any`` when, among the arrivals in the goal in
+    every other variable, fewer than this share are in its own goal range (it could be
+    anything); otherwise ``reach`` when at least this share of the goal's arrivals moved it on
+    the way in, else ``keep`` (held there all along, as the turn keeps the ball at the
     kicker)."""
     keep_noise: float = 2.0
     """A variable outside the chosen space joins the goal when the demonstrations all end the
-    segment at one value of it, up to the observer's noise: its spread at the goal samples
-    (median absolute deviation about their centre, circular for angles) is at most this many
-    times its predicted noise std there. It joins as ``reach`` if it changed on the way in (the
-    angle to the ball at the end of the approach) and as ``keep`` if not (the ball at the kicker
-    through the turn: distance 0.6, angle 1.1 noise stds). The receiver's distance, different in
-    every demonstration, does not join (20 noise stds)."""
-    tolerance_quantile: float = 0.9
+    segment at one value of it, up to the observer's noise: the spread of the demonstrations'
+    values there (one per demonstration, its median; median absolute deviation about their
+    centre, circular for angles) is at most this many times its predicted noise std. It joins
+    as ``reach`` if it changed on the way in (the angle to the ball at the end of the approach)
+    and as ``keep`` if not (the ball at the kicker through the turn). The receiver's distance,
+    different in every demonstration, does not join."""
+    keep_range: float = 0.25
+    """A variable outside the chosen space joins the goal only when its goal tolerance is at
+    most this share of its interquartile range over everything watched: held at a precision
+    that tells the goal apart (the ball at the kicker: 0.03 m of a 2 m range), not merely held
+    (the goal 5-7 m away, +- 1.5 m; a ball at rest nearly all the time has no range to tell
+    a goal by)."""
+    tolerance_quantile: float = 0.97
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
     max_modules: int = 4
     """At most this many new modules per watched behaviour."""
@@ -59,5 +71,7 @@ class DiscoveryConfig:
             feature_index(name)
         if not (0 < self.min_recurrence <= 1 and 0 <= self.smaller_within < 1):
             raise ValueError("min_recurrence must be in (0, 1] and smaller_within in [0, 1)")
+        if self.arrival not in ("entry", "settle"):
+            raise ValueError(f"arrival must be 'entry' or 'settle', got {self.arrival!r}")
         if self.surrogates < 1:
             raise ValueError(f"surrogates must be >= 1, got {self.surrogates}")

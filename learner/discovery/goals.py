@@ -1,15 +1,18 @@
 """From a chosen state space to a module spec: the goal region and each variable's role.
 
-Discovery (`learner.discovery.selection`) picks a space and its goal bin; this file turns them
-into a `ModuleSpec` from the remarkable samples that reached that bin:
+Discovery (`learner.discovery.selection`) picks a space and its goal region
+(`learner.discovery.goal_search`); this file turns them into a `ModuleSpec` from the remarkable
+samples that arrived in that region:
 
 - **Goal** of each variable: centre (median, circular mean for angles) and tolerance (the
   `tolerance_quantile` of the goal samples' distances to it) of the values there.
 - **Roles**: ``reach`` (changed on the way in), ``keep`` (held all along, as the turn keeps the
   ball at the kicker), ``any`` (in the space but its goal value could be anything: Table I's
   "arbitrary"). A variable outside the chosen space joins the goal only when the
-  demonstrations end the segment at one value of it up to the observer's noise
-  (`DiscoveryConfig.keep_noise`).
+  demonstrations end the segment at one value of it, up to the observer's noise
+  (`DiscoveryConfig.keep_noise`), and its goal is narrow next to the variable's own range over
+  everything watched (`DiscoveryConfig.keep_range`): a value held at a precision that tells
+  the goal apart, not a metres-wide "keep".
 - **Scale** of each variable: its interquartile range while watching (inputs and proxy value).
 """
 
@@ -19,27 +22,33 @@ import numpy as np
 
 from learner.discovery.binning import CandidateSpaces
 from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goal_search import GoalRegion, centre_of, difference, resolution
 from learner.discovery.histograms import EpisodeBins, SpaceScore
 from learner.discovery.spec import ModuleSpec, VariableGoal
-from learner.observe.features import ANGULAR, feature_index
+from learner.observe.features import feature_index
 from learner.observe.watcher import WatchConfig
-from msl_env import wrap_angle
 
 
 class WatchedSamples:
-    """The watched episodes' cached arrays, concatenated (for the goal of one chosen space)."""
+    """The watched episodes' cached arrays, concatenated: the arrivals of every space, and the
+    values a chosen space's goal is made of."""
 
     def __init__(self, episodes: list[EpisodeBins], spaces: CandidateSpaces):
         self.features = np.concatenate([e.features for e in episodes])
         self.noise = np.concatenate([e.noise for e in episodes])
-        self.bins = np.concatenate([e.bins for e in episodes])
+        self.moved = np.concatenate([e.moved for e in episodes])
+        self.countable = np.concatenate([e.countable for e in episodes], axis=1)
+        self.episode = np.concatenate([np.full(len(e), i) for i, e in enumerate(episodes)])
         self.n_episodes = len(episodes)
-        self._episodes, self._spaces = episodes, spaces
+        self._spaces = spaces
 
     def reached(self, space: tuple[str, ...]) -> np.ndarray:
-        """(T,) the demonstrator has just reached its bin of `space` (`EpisodeBins.countable`)."""
-        s = self._spaces.index(space)
-        return np.concatenate([e.countable[s] for e in self._episodes])
+        """(T,) the demonstrator has just arrived in `space` (`EpisodeBins.countable`)."""
+        return self.countable[self._spaces.index(space)]
+
+    def arrivals(self, space: tuple[str, ...], labels: np.ndarray) -> np.ndarray:
+        """The samples at which a label counts for `space`: labelled, and arrived there."""
+        return np.flatnonzero(labels & self.reached(space))
 
 
 def make_spec(
@@ -51,20 +60,16 @@ def make_spec(
     name: str,
     behavior: str,
 ) -> ModuleSpec:
-    """Turn a chosen space into a module spec: goal centre and tolerance per variable from the
-    remarkable samples that reached the goal bin, `arbitrary` where the goal value does not
-    concentrate, and a value scale from the spread of the variable while watching.
-    `remarkable` is the concatenated labels of `data`'s samples."""
-    spaces = CandidateSpaces(config.variables, config.max_size)
-    joint, _ = spaces.joint(data.bins, chosen.space)
+    """Turn a chosen space and its goal region into a module spec: goal centre and tolerance per
+    variable from the remarkable samples that arrived in the region, `arbitrary` where the goal
+    value does not concentrate, and a value scale from the spread of the variable while
+    watching. `remarkable` is the concatenated labels of `data`'s samples."""
+    region = chosen.goal
     reached = remarkable & data.reached(chosen.space)
-    at_goal = reached & (joint == chosen.goal_bin)
-    goal_bins = dict(
-        zip(chosen.space, CandidateSpaces.unravel(chosen.space, chosen.goal_bin), strict=True)
-    )
+    at_goal = reached & region.contains(data.features)
     variables = []
     for variable in config.variables:
-        goal = _variable_goal(variable, goal_bins, data, reached, at_goal, config)
+        goal = _variable_goal(variable, region, data, reached, at_goal, config)
         if goal is not None:
             variables.append(goal)
     return ModuleSpec(
@@ -88,7 +93,7 @@ def make_spec(
 
 def _variable_goal(
     name: str,
-    goal_bins: dict[str, int],
+    region: GoalRegion,
     data: WatchedSamples,
     reached: np.ndarray,
     at_goal: np.ndarray,
@@ -96,57 +101,87 @@ def _variable_goal(
 ) -> VariableGoal | None:
     """The goal of one candidate variable, or None when it does not belong to the module."""
     col = feature_index(name)
-    in_space = name in goal_bins
-    if in_space:
-        goal_b = goal_bins[name]
-    else:  # a variable outside the space joins the goal only when held at a telling value
-        noise = data.noise[at_goal, col]
-        if not np.isfinite(noise).any():  # never seen at the goal: it cannot be held there
-            return None
-        if _spread(name, data.features[at_goal, col]) > config.keep_noise * np.nanmedian(noise):
-            return None
-        held = data.bins[at_goal, col]
-        counts = np.bincount(held[held >= 0], minlength=1)
-        goal_b = int(np.argmax(counts))
-    role = _role(name, goal_b, in_space, goal_bins, data, reached, at_goal, config)
-    if role is None:
-        return None
     values = data.features[:, col]
+    if name in region.space:
+        role = _role_in_space(name, region, data, reached, at_goal, config)
+    elif _consistent(name, data, at_goal, config) and _narrow(name, data, at_goal, config):
+        role = "reach" if _moved(col, data, at_goal, config) else "keep"
+    else:
+        return None
     scale = value_scale(values)
     if role == "any":
         return VariableGoal(name, "any", None, None, scale)
-    goal_values = values[at_goal & (data.bins[:, col] == goal_b)]
-    return goal_region(name, role, goal_values, scale, config.tolerance_quantile)
+    return goal_region(name, role, values[at_goal], scale, config.tolerance_quantile, capped=True)
 
 
-def _role(
+def _role_in_space(
     name: str,
-    goal_bin: int,
-    in_space: bool,
-    goal_bins: dict[str, int],
+    region: GoalRegion,
     data: WatchedSamples,
     reached: np.ndarray,
     at_goal: np.ndarray,
     config: DiscoveryConfig,
-) -> str | None:
-    """``reach`` if the demonstrations changed the variable on the way into the goal, ``keep``
-    if they held it at the goal value, ``any`` (in the space only) or None (outside the space)
-    if its value there could be anything."""
+) -> str:
+    """``reach`` when the demonstrations changed the variable on the way into the goal, ``keep``
+    when they held it all along at one value they share, ``any`` when it could be anything
+    there: neither, or, among the arrivals in the goal in every *other* variable of the space,
+    it lands in its own goal range less often than `arbitrary_share`."""
     col = feature_index(name)
-    # among the samples that reached the goal in every *other* variable of the space, does this
-    # one concentrate in its goal bin?
-    others = reached.copy()
-    for other, b in goal_bins.items():
-        if other != name:
-            others &= data.bins[:, feature_index(other)] == b
-    constrained = len(goal_bins) > 1 or not in_space
-    observed = others & (data.bins[:, col] >= 0)  # an unseen value is no vote either way
-    share = float(np.mean(data.bins[observed, col] == goal_bin)) if observed.any() else 1.0
-    if constrained and share < config.arbitrary_share:
-        return "any" if in_space else None
-    seen = at_goal & (data.bins[:, col] >= 0)
-    moved = float(np.mean(data.reached((name,))[seen])) if seen.any() else 0.0
-    return "reach" if moved >= config.arbitrary_share else "keep"
+    if len(region.space) > 1:
+        others = reached.copy()
+        for other in region.space:
+            if other != name:
+                others &= region.variable_contains(other, data.features[:, feature_index(other)])
+        values = data.features[others, col]
+        values = values[np.isfinite(values)]  # an unseen value is no vote either way
+        inside = region.variable_contains(name, values)
+        if values.size and float(np.mean(inside)) < config.arbitrary_share:
+            return "any"
+    if _moved(col, data, at_goal, config):
+        return "reach"
+    return "keep" if _consistent(name, data, at_goal, config) else "any"
+
+
+def _moved(col: int, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig) -> bool:
+    """The demonstrations changed the variable on the way into the goal: it moved by more than
+    its resolution since the segment began at `arbitrary_share` of the goal's arrivals."""
+    seen = at_goal & np.isfinite(data.features[:, col])
+    return bool(seen.any() and np.mean(data.moved[seen, col]) >= config.arbitrary_share)
+
+
+def _per_episode(name: str, data: WatchedSamples, at_goal: np.ndarray) -> np.ndarray:
+    """The variable's value at the goal in each demonstration that arrived there (the median of
+    its observed arrivals; circular mean for an angle)."""
+    values = data.features[at_goal, feature_index(name)]
+    seen = np.isfinite(values)
+    episodes = data.episode[at_goal][seen]
+    return np.array([centre_of(name, values[seen][episodes == e]) for e in np.unique(episodes)])
+
+
+def _consistent(
+    name: str, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig
+) -> bool:
+    """The demonstrations all end the segment at one value of the variable: their values there
+    (one per demonstration, `_per_episode`) spread by at most `keep_noise` times the variable's
+    predicted noise."""
+    noise = data.noise[at_goal, feature_index(name)]
+    per_episode = _per_episode(name, data, at_goal)
+    if per_episode.size == 0 or not np.isfinite(noise).any():  # never seen at the goal
+        return False
+    return _spread(name, per_episode) <= config.keep_noise * float(np.nanmedian(noise))
+
+
+def _narrow(name: str, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig) -> bool:
+    """The goal the demonstrations' values make is narrow next to the variable's range over
+    everything watched (the `tolerance_quantile` of their distances to its centre at most
+    `keep_range` times the span of the variable's 5th to 95th percentile): a value held at a
+    precision that tells the goal apart, not a metres-wide band."""
+    everywhere = data.features[:, feature_index(name)]
+    span = np.nanpercentile(everywhere, 95) - np.nanpercentile(everywhere, 5)
+    held = goal_region(
+        name, "keep", _per_episode(name, data, at_goal), 1.0, config.tolerance_quantile
+    )
+    return bool(held.tolerance <= config.keep_range * span)
 
 
 def _spread(name: str, values: np.ndarray) -> float:
@@ -154,9 +189,7 @@ def _spread(name: str, values: np.ndarray) -> float:
     x = values[np.isfinite(values)]
     if x.size == 0:
         return np.inf
-    centre = _centre(name, x)
-    d = wrap_angle(x - centre) if name in ANGULAR else x - centre
-    return float(np.median(np.abs(d)))
+    return float(np.median(np.abs(difference(name, x, centre_of(name, x)))))
 
 
 def value_scale(values: np.ndarray) -> float:
@@ -166,21 +199,23 @@ def value_scale(values: np.ndarray) -> float:
 
 
 def goal_region(
-    name: str, role: str, goal_values: np.ndarray, scale: float, quantile: float
+    name: str,
+    role: str,
+    goal_values: np.ndarray,
+    scale: float,
+    quantile: float,
+    capped: bool = False,
 ) -> VariableGoal:
     """The goal of one variable: centred on the finite `goal_values` (median; circular mean for
-    angles), wide enough for `quantile` of them; ValueError when none is finite."""
+    angles), wide enough for `quantile` of them, and, when `capped`, no wider than one state
+    (the variable's resolution there, as a goal region's box is); ValueError when none is
+    finite."""
     goal_values = goal_values[np.isfinite(goal_values)]
     if goal_values.size == 0:
         raise ValueError(f"{name}: no observed value at the goal to place a region around")
-    centre = _centre(name, goal_values)
-    err = np.abs(VariableGoal(name, "reach", centre, 1.0, scale).error(goal_values))
+    centre = centre_of(name, goal_values)
+    err = np.abs(difference(name, goal_values, centre))
     tolerance = float(max(np.quantile(err, quantile), 1e-3))
+    if capped:
+        tolerance = min(tolerance, float(resolution(name, centre)))
     return VariableGoal(name, role, round(centre, 4), round(tolerance, 4), scale)
-
-
-def _centre(name: str, values: np.ndarray) -> float:
-    """Median of finite `values`, their circular mean for an angle."""
-    if name in ANGULAR:
-        return float(np.angle(np.mean(np.exp(1j * values))))
-    return float(np.median(values))

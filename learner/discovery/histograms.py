@@ -24,32 +24,77 @@ from dataclasses import dataclass
 import numpy as np
 
 from learner.discovery.binning import CandidateSpaces, bin_indices
+from learner.discovery.goal_search import GoalRegion, resolution
 from learner.discovery.information import corrected_information, rotate
 from learner.observe.features import ANGULAR, FEATURES
-from learner.observe.watcher import EpisodeTrace
+from learner.observe.motion import onsets
+from learner.observe.watcher import EpisodeTrace, WatchConfig
 from msl_env import wrap_angle
 
 _ANGULAR = np.array([name in ANGULAR for name in FEATURES])
 
 SMOOTHING = 5
-"""Samples of the trailing median the achievement test bins (one noisy sample cannot flip it)."""
+"""Samples of the trailing median the achievement test reads (one noisy sample cannot flip
+it)."""
 
 
 @dataclass(frozen=True)
 class SpaceScore:
-    """A candidate space's corrected, raw and chance information, and its goal bin: the bin
-    reached in the most distinct episodes (ties: most samples), with that share of episodes."""
+    """A candidate space's corrected, raw and chance information, and (once searched,
+    `learner.discovery.goal_search`) its goal region."""
 
     space: tuple[str, ...]
     corrected: float
     raw: float
     chance: float
-    goal_bin: int
-    recurrence: float
+    goal: GoalRegion | None = None
+
+    @property
+    def recurrence(self) -> float:
+        """Share of the demonstrations that arrived in the goal (0 before it is searched)."""
+        return self.goal.recurrence if self.goal is not None else 0.0
 
 
-def reached(joint: np.ndarray, window: int) -> np.ndarray:
-    """(..., T) along the last axis (one episode): the demonstrator has just *reached* this
+def settling(
+    trace: EpisodeTrace, window: int, kick_gap: int, remarkable: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample and variable (T, len(FEATURES)) of one episode: ``moved``, the variable changed
+    by more than one resolution (`learner.discovery.goal_search.resolution`) since the segment
+    began (the last remarkable sample or motion onset at least `window` samples earlier, or the
+    episode's start), and ``settled``, it stays within its attention scale of its value for the
+    next `window // 2` samples, or until the next kick (what the ball does after a kick is the
+    kick's doing; the impulse lies up to `kick_gap` samples before the kick is recognised). Both
+    on the trailing median of the features (one noisy sample cannot flip them); False where
+    unobserved or where the episode ends before the state could be seen to hold."""
+    w, h = window, window // 2
+    smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
+    length = len(smooth)
+    t = np.arange(length)
+    kicks = np.flatnonzero(trace.kicks) - kick_gap
+    next_kick = np.append(kicks, length + h)[np.searchsorted(kicks, t, side="right")]
+    limit = np.minimum(t + h, next_kick - 1)  # the last sample the state must hold to
+    events = remarkable | onsets(trace.moving)
+    latest = np.maximum.accumulate(np.where(events, t, 0))
+    start = np.where(t >= w, latest[np.maximum(t - w, 0)], 0)
+    settled = (np.isfinite(smooth) & ((t + h < length) | (next_kick <= t + h))[:, None]).copy()
+    with np.errstate(invalid="ignore"):
+        change = np.abs(smooth - smooth[start])
+        change[:, _ANGULAR] = np.abs(wrap_angle(change[:, _ANGULAR]))
+        moved = change > _resolutions(smooth)
+        for k in range(1, h + 1):
+            later = np.minimum(t + k, length - 1)
+            close = np.abs(smooth[later] - smooth) <= trace.scale
+            settled &= close | (t + k > limit)[:, None]
+    return moved, settled
+
+
+def _resolutions(values: np.ndarray) -> np.ndarray:
+    """(T, len(FEATURES)) the resolution of every value."""
+    return np.stack([resolution(n, values[:, i]) for i, n in enumerate(FEATURES)], axis=1)
+
+
+def entered(joint: np.ndarray, window: int) -> np.ndarray:
+    """(..., T) along the last axis (one episode): the demonstrator has just *entered* this
     bin: it differs from the bin `window` samples earlier and is still the bin `window // 2`
     samples later (a state passed through on the way elsewhere is not a goal)."""
     w, h = window, window // 2
@@ -67,12 +112,24 @@ def reached(joint: np.ndarray, window: int) -> np.ndarray:
 
 class EpisodeBins:
     """What discovery keeps of one watched episode: its features and their noise, per-feature
-    bins, and for every candidate space the joint bin (`joint`, -1 unobserved) and where a label
-    may count (`countable`): with an achievement `window`, where the demonstrator has just
-    reached that bin (`reached`, of the bins of the features' trailing median) and it is
-    observed; with None, wherever it is observed (the result of a behaviour)."""
+    bins, for every candidate space the joint bin (`joint`, -1 unobserved), the samples that
+    count at all (`counted`: while the demonstrator acts, the statistics of the behaviour
+    rather than of standing still before or after it), and where a label may count
+    (`countable`). Watched with a `WatchConfig` (discovery), a label counts for a space where
+    the demonstrator has just *arrived* there: the ``entry`` test (default) has it enter the
+    space's bin, of the features' trailing median, within the last attention window and stay
+    half a window (`entered`); the ``settle`` test has every variable of the space settle after
+    at least one of them moved by a resolution (`settling`). Without one (the result of a
+    behaviour), a label counts at every observed sample, all of them counted."""
 
-    def __init__(self, trace: EpisodeTrace, spaces: CandidateSpaces, window: int | None):
+    def __init__(
+        self,
+        trace: EpisodeTrace,
+        spaces: CandidateSpaces,
+        watch: WatchConfig | None = None,
+        remarkable: np.ndarray | None = None,
+        arrival: str = "entry",
+    ):
         if len(trace.features) == 0:
             raise ValueError("a watched episode needs at least one sample, got an empty one")
         self.features = trace.features
@@ -80,18 +137,31 @@ class EpisodeBins:
         self.bins = bin_indices(trace.features)
         self.joint = spaces.joints(self.bins)
         self.countable = self.joint >= 0
-        if window is not None:
+        self.moved = np.zeros(trace.features.shape, dtype=bool)
+        self.counted = np.ones(len(trace), dtype=bool)
+        if watch is None:
+            return
+        self.counted = trace.acting(watch)
+        window = watch.attention.window
+        labels = np.zeros(len(trace), bool) if remarkable is None else remarkable
+        self.moved, settled = settling(trace, window, watch.kick_gap, labels)
+        if arrival == "entry":
             smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
             smooth[:, _ANGULAR] = wrap_angle(smooth[:, _ANGULAR])
-            self.countable &= reached(spaces.joints(bin_indices(smooth)), window)
+            self.countable &= entered(spaces.joints(bin_indices(smooth)), window)
+        else:
+            all_settled = settled.astype(np.int64) @ spaces.membership
+            any_moved = self.moved.astype(np.int64) @ spaces.membership
+            sizes = spaces.membership.sum(axis=0)
+            self.countable &= ((all_settled == sizes) & (any_moved > 0)).T
 
     def __len__(self) -> int:
         return len(self.features)
 
 
 class SpaceHistograms:
-    """H1, H2, the surrogates' H2 and the distinct-episode goal counts of every candidate
-    space, summed over the episodes added so far (under one labelling)."""
+    """H1, H2 and the surrogates' H2 of every candidate space, summed over the episodes added so
+    far (under one labelling)."""
 
     def __init__(self, spaces: CandidateSpaces, surrogates: int):
         self.spaces = spaces
@@ -101,25 +171,25 @@ class SpaceHistograms:
         self.h1 = np.zeros(total, dtype=np.int64)
         self.h2 = np.zeros(total, dtype=np.int64)
         self.chance_h2 = np.zeros((surrogates, total), dtype=np.int32)  # the big one: 4 bytes
-        self.distinct = np.zeros(total, dtype=np.int64)
-        """Per bin: episodes with at least one counted label in it."""
         self.episodes = 0
 
     def add(self, episode: EpisodeBins, labels: np.ndarray, shifts: np.ndarray) -> None:
-        """Count one episode under bool `labels` (T,); `shifts` are its surrogate offsets."""
+        """Count one episode's counted samples under bool `labels` (T,); `shifts` are its
+        surrogate offsets over the counted samples."""
         labels = np.asarray(labels)
         if labels.dtype != bool or labels.shape != (len(episode),):
             raise ValueError(
                 f"labels must be bool of shape ({len(episode)},), got {labels.dtype} "
                 f"of shape {labels.shape}"
             )
-        flat = episode.joint + self.offsets[:-1, None]
-        self.h1 += np.bincount(flat[episode.joint >= 0], minlength=self.h1.size)
-        space, t = np.nonzero(episode.countable)  # with achievement: the arrivals only
+        counted = episode.counted
+        joint, labels = episode.joint[:, counted], labels[counted]
+        flat = joint + self.offsets[:-1, None]
+        self.h1 += np.bincount(flat[joint >= 0], minlength=self.h1.size)
+        space, t = np.nonzero(episode.countable[:, counted])  # with achievement: the arrivals
         at = flat[space, t]
         hits = at[labels[t]]
         np.add.at(self.h2, hits, 1)
-        self.distinct[np.unique(hits)] += 1
         surrogate, k = np.nonzero(rotate(labels, shifts)[:, t])
         np.add.at(self.chance_h2, (surrogate, at[k]), 1)
         self.episodes += 1
@@ -129,19 +199,11 @@ class SpaceHistograms:
         corrected, raw, chance = corrected_information(
             self.h1, self.h2, self.chance_h2, self.offsets, spread
         )
-        scores = []
-        for s, space in enumerate(self.spaces.spaces):
-            a, b = self.offsets[s], self.offsets[s + 1]
-            h2, distinct = self.h2[a:b], self.distinct[a:b]
-            if not h2.any():
-                continue
-            goal = int(np.lexsort((h2, distinct))[-1])
-            recurrence = float(distinct[goal]) / self.episodes
-            scores.append(
-                SpaceScore(
-                    space, float(corrected[s]), float(raw[s]), float(chance[s]), goal, recurrence
-                )
-            )
+        scores = [
+            SpaceScore(space, float(corrected[s]), float(raw[s]), float(chance[s]))
+            for s, space in enumerate(self.spaces.spaces)
+            if self.h2[self.offsets[s] : self.offsets[s + 1]].any()
+        ]
         scores.sort(key=lambda s: -s.corrected)
         return scores
 

@@ -47,7 +47,12 @@ def remarkable_points(trace: EpisodeTrace, modules: list, config: WatchConfig) -
     peaks = attention_peaks(
         trace.suppressed(modules, config), trace.remarkable(modules, config), window
     )
-    recognised = onsets(trace.moving) | trace.kicks | trace.goal_entries(modules, config)
+    recognised = (
+        onsets(trace.moving)
+        | trace.rests(config)
+        | trace.kicks
+        | trace.goal_entries(modules, config)
+    )
     events = np.flatnonzero(recognised).tolist()
     merged: list[int] = []
     for p in sorted(peaks + events):

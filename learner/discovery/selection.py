@@ -33,16 +33,19 @@ is warranted yet; `discover` is the same over a finished set.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from learner.discovery.binning import CandidateSpaces
 from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goal_search import GoalRegion, locate
 from learner.discovery.goals import WatchedSamples, make_spec
 from learner.discovery.histograms import EpisodeBins, SpaceHistograms, SpaceScore
 from learner.discovery.information import surrogate_shifts
 from learner.discovery.spec import ModuleSpec
+from learner.observe.features import feature_index
 from learner.observe.suppression import ValueModule
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
@@ -74,10 +77,28 @@ def score_spaces(
     spaces = CandidateSpaces(config.variables, config.max_size)
     histograms = SpaceHistograms(spaces, config.surrogates)
     rng = np.random.default_rng(config.seed)
+    episodes = []
     for trace, y in zip(traces, labels, strict=True):
-        episode = EpisodeBins(trace, spaces, window=None)
-        histograms.add(episode, y, surrogate_shifts(len(trace), config.surrogates, rng))
-    return histograms.scores(config.spread)
+        episodes.append(EpisodeBins(trace, spaces))
+        histograms.add(episodes[-1], y, surrogate_shifts(len(trace), config.surrogates, rng))
+    data = WatchedSamples(episodes, spaces)
+    return with_goals(histograms.scores(config.spread), data, np.concatenate(labels), config)
+
+
+def with_goals(
+    scores: list[SpaceScore], data: WatchedSamples, labels: np.ndarray, config: DiscoveryConfig
+) -> list[SpaceScore]:
+    """`scores` with the goal region of every space informative enough to be chosen
+    (`learner.discovery.goal_search.locate` over the space's arrivals)."""
+    out = []
+    for score in scores:
+        if score.corrected >= config.min_information:
+            at = data.arrivals(score.space, labels)
+            values = data.features[at][:, [feature_index(n) for n in score.space]]
+            goal = locate(score.space, values, data.episode[at], data.n_episodes)
+            score = dataclasses.replace(score, goal=goal)
+        out.append(score)
+    return out
 
 
 def choose(scores: list[SpaceScore], config: DiscoveryConfig) -> SpaceScore | None:
@@ -96,11 +117,11 @@ def choose(scores: list[SpaceScore], config: DiscoveryConfig) -> SpaceScore | No
 
 
 def _explained(
-    space_index: int, goal_bin: int, episode: EpisodeBins, labels: np.ndarray, window: int
+    space_index: int, goal: GoalRegion, episode: EpisodeBins, labels: np.ndarray, window: int
 ) -> np.ndarray:
     """One episode's remarkable samples of the events that reached the chosen goal: every
-    remarkable sample within one window of one that reached it."""
-    hits = labels & episode.countable[space_index] & (episode.joint[space_index] == goal_bin)
+    remarkable sample within one window of one that arrived in it."""
+    hits = labels & episode.countable[space_index] & goal.contains(episode.features)
     near = hits.copy()
     for d in range(1, window + 1):
         near[d:] |= hits[:-d]
@@ -169,7 +190,7 @@ class _RoundState:
     """One round's labels and histograms, valid while the earlier rounds' choices (`key`: their
     spaces and goal bins) stay what they were."""
 
-    key: tuple[tuple[tuple[str, ...], int], ...]
+    key: tuple[tuple[tuple[str, ...], GoalRegion], ...]
     histograms: SpaceHistograms
     labels: list[np.ndarray] = field(default_factory=list)
 
@@ -205,10 +226,12 @@ class OnlineDiscovery:
 
     def add(self, trace: EpisodeTrace) -> None:
         """Take in one watched episode (its remarkable samples under the fixed repertoire)."""
-        window = self.watch.attention.window
-        self._episodes.append(EpisodeBins(trace, self._spaces, window))
-        self._shifts.append(surrogate_shifts(len(trace), self.config.surrogates, self._rng))
-        self._remarkable.append(trace.remarkable(self._modules, self.watch))
+        remarkable = trace.remarkable(self._modules, self.watch)
+        episode = EpisodeBins(trace, self._spaces, self.watch, remarkable, self.config.arrival)
+        self._episodes.append(episode)
+        counted = int(episode.counted.sum())
+        self._shifts.append(surrogate_shifts(counted, self.config.surrogates, self._rng))
+        self._remarkable.append(remarkable)
 
     def result(self) -> DiscoveryResult:
         """The new modules warranted by the episodes so far, one round per module."""
@@ -221,7 +244,9 @@ class OnlineDiscovery:
         while len(result.specs) < self.config.max_modules:
             state = self._round(len(result.specs), key, previous)
             labels = np.concatenate(state.labels)
-            scores = state.histograms.scores(self.config.spread)
+            scores = with_goals(
+                state.histograms.scores(self.config.spread), data, labels, self.config
+            )
             name = f"LM{self.first_index + len(result.specs)}"
             chosen, spec = _first_valid(
                 scores, data, labels, self.watch, self.config, name, self.behavior
@@ -231,7 +256,7 @@ class OnlineDiscovery:
                 result.reason = _why_none(scores, labels, self.config, self.watch, result.specs)
                 break
             result.specs.append(spec)
-            key = (*key, (chosen.space, chosen.goal_bin))
+            key = (*key, (chosen.space, chosen.goal))
             previous = state
         else:
             result.reason = f"at most {self.config.max_modules} new modules per behaviour"

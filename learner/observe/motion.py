@@ -61,11 +61,12 @@ def dead_reckoning(odometry: np.ndarray, dt: float) -> np.ndarray:
     return np.stack([position.real, position.imag, heading], axis=1)
 
 
-def moving_mask(
+def motion_masks(
     observations: np.ndarray, demonstrator: str, config: MotionConfig, geometry: Geometry
-) -> np.ndarray:
-    """(T,) bool: over the last `config.window` samples the demonstrator translated faster than
-    `config.speed` or turned faster than `config.turn_rate`."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """(T,) bool each: over the last `config.window` samples the demonstrator translated faster
+    than `config.speed` or turned faster than `config.turn_rate` (``moving``), and translated
+    faster than `config.speed` (``translating``)."""
     scene = _Scene(np.asarray(observations, dtype=float), geometry)
     pose = dead_reckoning(scene.odometry, geometry.dt)
     frame = np.exp(1j * pose[:, 2])
@@ -74,12 +75,14 @@ def moving_mask(
     k = config.window
     span = k * geometry.dt
     moving = np.zeros(len(where), dtype=bool)
+    translating = np.zeros(len(where), dtype=bool)
     if len(where) > k:
         with np.errstate(invalid="ignore"):
             speed = np.abs(where[k:] - where[:-k]) / span
             turn = np.abs(np.angle(np.exp(1j * (heading[k:] - heading[:-k])))) / span
-            moving[k:] = (speed > config.speed) | (turn > config.turn_rate)
-    return moving
+            translating[k:] = speed > config.speed
+            moving[k:] = translating[k:] | (turn > config.turn_rate)
+    return moving, translating
 
 
 def acting_mask(moving: np.ndarray, config: MotionConfig) -> np.ndarray:
@@ -95,6 +98,21 @@ def onsets(moving: np.ndarray) -> np.ndarray:
     """(T,) bool: the samples where the demonstrator starts to move after standing still."""
     out = np.zeros(len(moving), dtype=bool)
     out[1:] = moving[1:] & ~moving[:-1]
+    return out
+
+
+def rests(translating: np.ndarray, seen: np.ndarray, window: int) -> np.ndarray:
+    """(T,) bool: the samples where the demonstrator stops after translating for at least
+    `window` samples (turning in place to watch, or a blip of the motion cue while the observer
+    turns fast, is no stop), seen throughout the last `window` samples (an occlusion stops the
+    motion cue too, but the demonstrator did not stop)."""
+    out = np.zeros(len(translating), dtype=bool)
+    if len(translating) > window:
+        sustained = np.lib.stride_tricks.sliding_window_view(translating, window)[:-1].all(axis=1)
+        out[window:] = sustained & ~translating[window:]
+    unseen = np.flatnonzero(~np.asarray(seen, dtype=bool))
+    for t in unseen:
+        out[t : t + window + 1] = False
     return out
 
 

@@ -43,8 +43,9 @@ from learner.observe.features import (
     OnlineFeatures,
     angular_mask,
     demonstrator_features,
+    feature_index,
 )
-from learner.observe.motion import MotionConfig, acting_mask, kick_mask, moving_mask
+from learner.observe.motion import MotionConfig, acting_mask, kick_mask, motion_masks, rests
 from learner.observe.noise_scale import RunningNoiseScale, normalisation_scale, robust_noise_std
 from learner.observe.suppression import (
     OnlineSuppression,
@@ -55,6 +56,7 @@ from learner.observe.suppression import (
 )
 
 _ANGULAR = angular_mask()
+_GOAL_DISTANCE = feature_index("goal_distance")
 
 
 @dataclass(frozen=True)
@@ -113,6 +115,8 @@ class EpisodeTrace:
     """(T,) the demonstrator moved or turned over the last motion window."""
     kicks: np.ndarray
     """(T,) a kick launched the ball at this sample."""
+    translating: np.ndarray | None = None
+    """(T,) the demonstrator translated over the last motion window (None: as `moving`)."""
 
     def __len__(self) -> int:
         return len(self.A)
@@ -137,11 +141,12 @@ class EpisodeTrace:
         return acting_mask(self.moving, config.motion)
 
     def after_kick(self, config: WatchConfig) -> np.ndarray:
-        """(T,) the attention window that follows a recognised kick: the ball is in flight and the
-        kicker comes to rest, consequences of the innate primitive rather than a sub-behaviour."""
+        """(T,) the attention window that follows a kick, from its impulse (up to `kick_gap`
+        samples before the kick is recognised): the ball is in flight and the kicker comes to
+        rest, consequences of the innate primitive rather than a sub-behaviour."""
         out = np.zeros(len(self), dtype=bool)
         for t in np.flatnonzero(self.kicks):
-            out[t : t + config.attention.window + 1] = True
+            out[max(t - config.kick_gap, 0) : t + config.attention.window + 1] = True
         return out
 
     def goal_entries(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
@@ -171,12 +176,24 @@ class EpisodeTrace:
         return out
 
     def remarkable(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """(T,) bool: A_hat above the threshold while the demonstrator acts, outside the window
-        that follows a kick and outside the arrivals at existing modules' goals."""
+        """(T,) bool: A_hat above the threshold while the demonstrator acts, or the demonstrator
+        coming to rest (a break in its own motion that the attention on its relations may be
+        too noisy to see), outside the window that follows a kick and outside the arrivals at
+        existing modules' goals."""
         above = self.suppressed(modules, config) > config.threshold
         return (
-            above & self.acting(config) & ~self.after_kick(config) & ~self.arrivals(modules, config)
+            ((above & self.acting(config)) | self.rests(config))
+            & ~self.after_kick(config)
+            & ~self.arrivals(modules, config)
         )
+
+    def rests(self, config: WatchConfig) -> np.ndarray:
+        """(T,) the samples where the demonstrator, seen, comes to rest (`learner.observe.motion
+        .rests`), outside the window that follows a kick (the kicker coming to rest is the
+        kick's consequence)."""
+        seen = np.isfinite(self.features[:, _GOAL_DISTANCE])  # the demonstrator is seen
+        translating = self.moving if self.translating is None else self.translating
+        return rests(translating, seen, config.motion.window) & ~self.after_kick(config)
 
 
 def _gamma(calibration: RunningNoiseScale) -> np.ndarray:
@@ -217,26 +234,27 @@ def watch_set(
             calibration.new_episode()
             calibration.extend(f, reference=n)
         kicks = kick_mask(f, config.motion)
-        A = degree_of_attention(_kick_gaps(f, kicks, config), config.attention, scale, _ANGULAR).A
-        traces.append(
-            EpisodeTrace(
-                features=f,
-                noise=n,
-                scale=scale,
-                A=A,
-                moving=moving_mask(obs, config.demonstrator, config.motion, geometry),
-                kicks=kicks,
-            )
-        )
+        A = degree_of_attention(
+            _attention_input(f, kicks, config), config.attention, scale, _ANGULAR
+        ).A
+        moving, translating = motion_masks(obs, config.demonstrator, config.motion, geometry)
+        traces.append(EpisodeTrace(f, n, scale, A, moving, kicks, translating))
     return traces
 
 
 _BALL_VARIABLES = np.array([name.startswith("ball_") for name in FEATURES])
+UNATTENDED = np.array([name.startswith(("own_goal", "ball_own_goal")) for name in FEATURES])
+"""Variables the attention model leaves out: the own goal's. Both goals are fixed points on the
+field's axis, so the demonstrator's relations to the two repeat one change (its own motion on
+the field), and counting it twice doubled the attention's noise (docs/method.md, section 3);
+they remain candidates of discovery."""
 
 
-def _kick_gaps(features: np.ndarray, kicks: np.ndarray, config: WatchConfig) -> np.ndarray:
-    """The attention model's input: the ball's variables missing around each recognised kick."""
+def _attention_input(features: np.ndarray, kicks: np.ndarray, config: WatchConfig) -> np.ndarray:
+    """The attention model's input: the unattended variables missing throughout, the ball's
+    around each recognised kick."""
     out = features.copy()
+    out[:, UNATTENDED] = np.nan
     for t in np.flatnonzero(kicks):
         out[max(t - config.kick_gap, 0) : t + 1, _BALL_VARIABLES] = np.nan
     return out
@@ -298,7 +316,7 @@ class Watcher:
         self._calibration.update(features, reference=noise)
         scale = _model_scale(noise[None], self._gamma, self.config.scale_multiple)[0]
         self._attention.set_scale(scale)
-        a = self._attention.update(features)
+        a = self._attention.update(np.where(UNATTENDED, np.nan, features))
         if self.modules:
             values, in_goal = value_traces(self.modules, features[None])
             a_hat = self._suppression.update(a, values[:, 0], in_goal[:, 0])
@@ -315,16 +333,15 @@ class Watcher:
         kicks = kick_mask(features, self.config.motion)
         if kicks.any():  # finalise: the kick's restart of the ball variables' models
             a = degree_of_attention(
-                _kick_gaps(features, kicks, self.config), self.config.attention, scale, _ANGULAR
+                _attention_input(features, kicks, self.config),
+                self.config.attention,
+                scale,
+                _ANGULAR,
             ).A
-        trace = EpisodeTrace(
-            features=features,
-            noise=noise,
-            scale=scale,
-            A=a,
-            moving=moving_mask(obs, self.config.demonstrator, self.config.motion, self.geometry),
-            kicks=kicks,
+        moving, translating = motion_masks(
+            obs, self.config.demonstrator, self.config.motion, self.geometry
         )
+        trace = EpisodeTrace(features, noise, scale, a, moving, kicks, translating)
         self.traces.append(trace)
         self._gamma = _gamma(self._calibration)
         self._start_episode()

@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goal_search import GoalRegion
 from learner.discovery.histograms import SpaceScore
 from learner.discovery.information import (
     corrected_information,
@@ -203,7 +204,7 @@ def test_adding_an_irrelevant_variable_does_not_win(scored) -> None:
     assert both[1] > alone[1]  # raw: more bins always explain "more"
     assert both[0] < alone[0]
     scores = [
-        SpaceScore(space, c, raw, chance, goal_bin=0, recurrence=1.0)
+        SpaceScore(space, c, raw, chance, goal=_everywhere(space))
         for space, (c, raw, chance) in scored.items()
     ]
     config = DiscoveryConfig(min_information=0.005, smaller_within=0.1)
@@ -216,7 +217,7 @@ def test_choose_prefers_the_smaller_space_within_the_margin() -> None:
     config = DiscoveryConfig(min_information=0.005, smaller_within=0.1)
 
     def s(space, corrected):
-        return SpaceScore(space, corrected, corrected, 0.0, goal_bin=0, recurrence=1.0)
+        return SpaceScore(space, corrected, corrected, 0.0, goal=_everywhere(space))
 
     big = s(("ball_distance", "ball_angle", "goal_angle"), 0.100)
     assert choose([big, s(("ball_distance",), 0.091)], config).space == ("ball_distance",)
@@ -293,3 +294,8 @@ def test_histograms_of_different_sizes_or_bad_segments_raise() -> None:
         mutual_information(np.ones((2, 3)), np.zeros((3, 2)))
     with pytest.raises(ValueError, match=r"offsets must rise from 0 to 4, got \[0, 3\]"):
         segment_information(np.ones(4), np.zeros((1, 4)), np.array([0, 3]))
+
+
+def _everywhere(space: tuple[str, ...]) -> GoalRegion:
+    """A goal every demonstration reached (recurrence 1), for tests of the choice alone."""
+    return GoalRegion(space, (0.0,) * len(space), (1.0,) * len(space), 1.0, 1)

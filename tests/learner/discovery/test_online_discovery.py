@@ -53,26 +53,28 @@ def test_each_online_decision_equals_discovery_on_the_episodes_so_far(traces) ->
 
 
 def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
-    """Round 1 over the 12 passes: every space's raw, chance and corrected information, goal bin
-    and recurrence equal a direct computation space by space over the concatenated samples (one
-    bincount per space and labelling, the entropy formula, surrogates rolled per episode, the
-    goal from distinct (bin, episode) pairs), the information to 1e-12 nats; spaces without a
-    counted label are left out, the rest sorted best first."""
+    """Round 1 over the 12 passes: every space's raw, chance and corrected information equals a
+    direct computation space by space over the concatenated counted samples (those in which the
+    demonstrator acts: one bincount per space and labelling, the entropy formula, surrogates
+    rolled per episode), to 1e-12 nats; every space informative enough to be chosen has its
+    goal searched (`learner.discovery.goal_search`, tested there); spaces without a counted
+    label are left out, the rest sorted best first."""
     online = OnlineDiscovery(WATCH, DISCOVERY)
     for trace in traces:
         online.add(trace)
     scores = online.result().rounds[0].scores
     got = {s.space: s for s in scores}
     spaces = CandidateSpaces(DISCOVERY.variables, DISCOVERY.max_size)
-    episodes = [EpisodeBins(t, spaces, WATCH.attention.window) for t in traces]
-    labels = np.concatenate([t.remarkable([], WATCH) for t in traces])
-    starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
-    episode_of = np.repeat(np.arange(len(traces)), np.diff(starts))
+    episodes = [EpisodeBins(t, spaces, WATCH, t.remarkable([], WATCH)) for t in traces]
+    labels = np.concatenate(
+        [t.remarkable([], WATCH)[e.counted] for t, e in zip(traces, episodes, strict=True)]
+    )
+    starts = np.concatenate([[0], np.cumsum([e.counted.sum() for e in episodes])])
     rng = np.random.default_rng(DISCOVERY.seed)
     shifted = circular_surrogates(labels, starts, DISCOVERY.surrogates, rng)
     for s, space in enumerate(spaces.spaces):
-        joint = np.concatenate([e.joint[s] for e in episodes])
-        countable = np.concatenate([e.countable[s] for e in episodes])
+        joint = np.concatenate([e.joint[s][e.counted] for e in episodes])
+        countable = np.concatenate([e.countable[s][e.counted] for e in episodes])
         y = labels & countable
         if not y.any():
             assert space not in got
@@ -82,14 +84,14 @@ def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
         raw = mi_by_entropies(h1, h2)
         chance = [mi_by_entropies(h1, histograms(joint, r & countable, size)[1]) for r in shifted]
         baseline = np.mean(chance) + DISCOVERY.spread * np.std(chance)
-        pairs = np.unique(np.stack([joint[y], episode_of[y]]), axis=1)
-        distinct = np.bincount(pairs[0], minlength=size)
-        goal = int(np.lexsort((h2, distinct))[-1])
         score = got[space]
         assert score.raw == pytest.approx(raw, abs=1e-12)
         assert score.chance == pytest.approx(baseline, abs=1e-12)
         assert score.corrected == pytest.approx(raw - baseline, abs=1e-12)
-        assert (score.goal_bin, score.recurrence) == (goal, distinct[goal] / len(traces))
+        informative = score.corrected >= DISCOVERY.min_information
+        assert (score.goal is not None) == informative
+        if informative:
+            assert 0 < score.recurrence <= 1 and score.goal.space == space
     assert [s.corrected for s in scores] == sorted((s.corrected for s in scores), reverse=True)
     assert len(scores) > 100 and scores[0].corrected > 0.01
 

@@ -13,7 +13,7 @@ from learner.observe.attention import AttentionConfig, degree_of_attention
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.features import FEATURES, angular_mask
 from learner.observe.suppression import suppress, value_traces
-from learner.observe.watcher import WatchConfig, Watcher, watch_set
+from learner.observe.watcher import UNATTENDED, WatchConfig, Watcher, watch_set
 from msl_env import SensorConfig, observation_layout
 from msl_env.events import EVENT_NAMES
 
@@ -145,10 +145,10 @@ def test_an_occlusion_gap_creates_no_remarkable_sample(six, objects) -> None:
 
 def test_a_ball_gap_contributes_exactly_nothing_to_attention(six) -> None:
     """Ball hidden for 15 samples: until every ball variable has two complete windows again
-    (N samples after the gap), A equals the attention of the variables without the ball alone
-    (1e-12), which is below or equal to the A without the gap."""
+    (N samples after the gap), A equals the attention of the attended variables without the
+    ball alone (1e-12), which is below or equal to the A without the gap."""
     data, observations = six
-    other = ~BALL
+    other = ~BALL & ~UNATTENDED
     for k in range(6):
         start, stop = gap_in_approach(data, k)
         before = watched_last(observations[: k + 1])
