@@ -84,7 +84,7 @@ class BallToTarget:
     """Approach, turn around the ball until the target lines up, optionally dribble, kick."""
 
     phases: tuple[str, ...] = ("wait", "approach", "turn", "dribble", "kick", "after")
-    dribble = True
+    """In order: each phase's handler `_<phase>` hands on to the next one when it is done."""
 
     def __init__(self, agent: str = "passer", config: SoccerConfig | None = None):
         self.config = config or SoccerConfig()
@@ -112,30 +112,30 @@ class BallToTarget:
     # --------------------------------------------------------------------------------- control
     def act(self, observation: np.ndarray) -> np.ndarray:
         view = self.reader.read(observation)
-        handler = {
-            "wait": self._wait,
-            "approach": self._approach,
-            "turn": self._turn,
-            "dribble": self._dribble,
-            "kick": self._kick,
-            "after": self._after,
-        }[self.phase]
-        velocity, turn, kick = handler(view)
+        velocity, turn, kick = self._handle(view)
         self._phase_time += self.dt
         return command(velocity, turn, kick, self.config)
+
+    def _handle(self, view: EgoView):
+        """(velocity, turn rate, kick) of the current phase's handler, `_<phase>`."""
+        return getattr(self, f"_{self.phase}")(view)
 
     def _enter(self, phase: str) -> None:
         self.phase = phase
         self._phase_time = 0.0
         self._aligned_steps = 0
 
+    def _advance(self, view: EgoView):
+        """Enter the phase after the current one (in `phases`) and act in it."""
+        self._enter(self.phases[self.phases.index(self.phase) + 1])
+        return self._handle(view)
+
     def _face_ball(self, view: EgoView) -> float:
         return 4.0 * view.ball_bearing
 
     def _wait(self, view: EgoView):
         if self._phase_time >= self.style.start_delay:
-            self._enter("approach")
-            return self._approach(view)
+            return self._advance(view)
         return 0j, 0.0, 0.0
 
     def _approach(self, view: EgoView):
@@ -147,8 +147,7 @@ class BallToTarget:
             self._start_gap = max(view.ball_gap, 0.5)
             self._start_bearing = view.ball_bearing
         if remaining < 0.03 and abs(view.ball_bearing) < 0.12 and abs(view.velocity) < 0.35:
-            self._enter("turn")
-            return self._turn(view)
+            return self._advance(view)
         progress = min(1.0, max(remaining, 0.0) / self._start_gap)  # 1 at the start, 0 at the ball
         speed = min(s.approach_speed, math.sqrt(2.0 * s.braking * max(remaining, 0.0)))
         velocity = cmath.rect(speed, view.ball_bearing + s.curvature * progress)
@@ -173,8 +172,7 @@ class BallToTarget:
             return self._approach(view)
         self._aligned_steps = self._aligned_steps + 1 if abs(delta) < s.tolerance else 0
         if self._aligned_steps >= 2:
-            self._enter("dribble" if self.dribble else "kick")
-            return self._dribble(view) if self.dribble else self._kick(view)
+            return self._advance(view)
         # circle the ball at the gap, keeping it at the kicker
         tangential = min(s.orbit_speed, 0.3 + 2.0 * abs(delta)) * (-1.0 if delta > 0 else 1.0)
         radial = 2.0 * (view.ball_gap - s.gap)
@@ -188,15 +186,13 @@ class BallToTarget:
             return 0j, 0.0, 0.0
         s = self.style
         if self._phase_time >= s.dribble_time:
-            self._enter("kick")
-            return self._kick(view)
+            return self._advance(view)
         velocity = complex(s.dribble_speed, -1.5 * delta)
         return velocity, self._face_ball(view) + 2.0 * delta, 0.0
 
     def _kick(self, view: EgoView):
         if self._kick_fired:
-            self._enter("after")
-            return self._after(view)
+            return self._advance(view)
         delta = self._misalignment(view)
         if delta is None:
             return 0j, 0.0, 0.0
@@ -247,7 +243,6 @@ class ShootPolicy(BallToTarget):
     """Shoot into the opponent goal, aiming `Style.aim` metres off the centre of the mouth."""
 
     phases = ("wait", "approach", "turn", "kick", "after")
-    dribble = False
 
     def target(self, view: EgoView) -> complex | None:
         goal, own = view.goals.get("opponent_goal"), view.goals.get("own_goal")

@@ -36,10 +36,12 @@ from typing import Any
 import numpy as np
 
 from msl_env.config import SoccerConfig
+from msl_env.drills import DRILLS, clear_of_lanes, draw
 from msl_env.geometry import wrap_angle
 from msl_env.layout import AGENTS
+from msl_env.placement import facing, segment_distance, uniform_around
 
-SCENARIOS: tuple[str, ...] = ("pass", "shoot", "free")
+SCENARIOS: tuple[str, ...] = ("pass", "shoot", "free", *DRILLS)
 _OPTION_KEYS = frozenset({"scenario", "poses", "ball", "absent"})
 _MAX_TRIES = 10_000
 
@@ -82,7 +84,12 @@ def resolve_options(
     present = tuple(a not in absent for a in AGENTS)
     fixed_poses = {a: _check_pose(a, p, config) for a, p in dict(options.get("poses", {})).items()}
     fixed_ball = _check_ball(options["ball"], config) if "ball" in options else None
-    poses, ball = _sample(scenario, config, rng, fixed_poses, fixed_ball)
+    actor = "passer" if present[AGENTS.index("passer")] else "observer"
+    if scenario in DRILLS:
+        poses, ball = _sample_drill(scenario, config, rng, fixed_poses, fixed_ball, actor)
+    else:
+        padded = None if fixed_ball is None else np.concatenate([fixed_ball, np.zeros(2)])[:4]
+        poses, ball = _sample(scenario, config, rng, fixed_poses, padded)
     return EpisodeSpec(scenario, poses, ball, present)
 
 
@@ -105,7 +112,7 @@ def _check_ball(ball: Any, config: SoccerConfig) -> np.ndarray:
             f"options['ball'] must be 2 or 4 finite numbers (x, y[, vx, vy]), got {ball!r}"
         )
     _check_inside("options['ball']", arr[:2], config, config.ball.radius)
-    return np.concatenate([arr, np.zeros(4 - arr.size)])
+    return arr
 
 
 def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float) -> None:
@@ -115,23 +122,6 @@ def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float
         raise ValueError(
             f"{what} at {tuple(xy.tolist())} is outside the walls (|x| <= {lim_x}, |y| <= {lim_y})"
         )
-
-
-def _uniform_around(rng: np.random.Generator, centre: np.ndarray, r_min: float, r_max: float):
-    direction = rng.uniform(-math.pi, math.pi)
-    radius = rng.uniform(r_min, r_max)
-    return centre + radius * np.array([math.cos(direction), math.sin(direction)]), direction
-
-
-def _facing(src: np.ndarray, dst: np.ndarray) -> float:
-    d = dst - src
-    return math.atan2(d[1], d[0])
-
-
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)
-    return float(np.linalg.norm(p - (a + t * ab)))
 
 
 def _sample(
@@ -146,21 +136,19 @@ def _sample(
         ball = fixed_ball if fixed_ball is not None else _sample_ball(scenario, f, rng)
         b = ball[:2]
         poses = {}
-        passer, _ = _uniform_around(rng, b, 1.5, 3.5)
-        poses["passer"] = np.array([*passer, _facing(passer, b) + rng.uniform(-0.5, 0.5) * math.pi])
+        passer, _ = uniform_around(rng, b, 1.5, 3.5)
+        poses["passer"] = np.array([*passer, facing(passer, b) + rng.uniform(-0.5, 0.5) * math.pi])
         if scenario == "pass":
-            receiver, direction = _uniform_around(rng, b, 3.5, 6.5)
-            away = abs(wrap_angle(direction - _facing(b, passer)))
+            receiver, direction = uniform_around(rng, b, 3.5, 6.5)
+            away = abs(wrap_angle(direction - facing(b, passer)))
             if away < math.radians(30):
                 continue
         else:
-            receiver, _ = _uniform_around(rng, b, 2.5, 6.0)
-        poses["receiver"] = np.array([*receiver, _facing(receiver, b) + rng.uniform(-0.3, 0.3)])
-        observer, _ = _uniform_around(rng, b, 2.5, 6.0)
+            receiver, _ = uniform_around(rng, b, 2.5, 6.0)
+        poses["receiver"] = np.array([*receiver, facing(receiver, b) + rng.uniform(-0.3, 0.3)])
+        observer, _ = uniform_around(rng, b, 2.5, 6.0)
         centre = (b + passer) / 2.0
-        poses["observer"] = np.array(
-            [*observer, _facing(observer, centre) + rng.uniform(-0.5, 0.5)]
-        )
+        poses["observer"] = np.array([*observer, facing(observer, centre) + rng.uniform(-0.5, 0.5)])
         if scenario == "free":
             for agent in AGENTS:
                 xy = rng.uniform(
@@ -173,7 +161,31 @@ def _sample(
         if _valid(scenario, stacked, b, config, fixed):
             stacked[:, 2] = wrap_angle(stacked[:, 2])
             return stacked, ball
-    raise ValueError(
+    raise ValueError(_unsampled(scenario, fixed, fixed_ball))
+
+
+def _sample_drill(
+    scenario: str,
+    config: SoccerConfig,
+    rng: np.random.Generator,
+    fixed: dict[str, np.ndarray],
+    fixed_ball: np.ndarray | None,
+    actor: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    for _ in range(_MAX_TRIES):
+        drawn = draw(scenario, config, rng, fixed, fixed_ball, actor)
+        if drawn is None:
+            continue
+        poses, ball, lanes = drawn
+        stacked = np.stack([poses[a] for a in AGENTS])
+        if _valid("free", stacked, ball[:2], config, fixed) and clear_of_lanes(lanes, poses, fixed):
+            stacked[:, 2] = wrap_angle(stacked[:, 2])
+            return stacked, ball
+    raise ValueError(_unsampled(scenario, fixed, fixed_ball))
+
+
+def _unsampled(scenario: str, fixed: dict, fixed_ball: np.ndarray | None) -> str:
+    return (
         f"could not sample a valid {scenario!r} start in {_MAX_TRIES} tries with the fixed poses "
         f"{ {a: tuple(p.tolist()) for a, p in fixed.items()} } and ball {fixed_ball}"
     )
@@ -220,7 +232,7 @@ def _valid(
         lanes.append((ball, goal))
         if (
             "receiver" not in fixed
-            and _segment_distance(xy[AGENTS.index("receiver")], ball, goal) < 1.5
+            and segment_distance(xy[AGENTS.index("receiver")], ball, goal) < 1.5
         ):
             return False
-    return all(_segment_distance(observer, a, b) >= 1.0 for a, b in lanes)
+    return all(segment_distance(observer, a, b) >= 1.0 for a, b in lanes)

@@ -72,6 +72,7 @@ from msl_env.config import SoccerConfig
 from msl_env.events import EVENT_NAMES, detect
 from msl_env.layout import AGENTS, state_layout
 from msl_env.physics import SoccerWorld
+from msl_env.referee import Referee, actor_row
 from msl_env.scenarios import EpisodeSpec, check_scenario, resolve_options
 from msl_env.sensors import OmniCamera
 
@@ -177,7 +178,10 @@ class raw_env(ParallelEnv, EzPickle):
         self._live = frozenset(self.agents)
         self._live_rows = [AGENTS.index(a) for a in self.agents]
         self.num_cycles = 0
-        self._last_kicker: int | None = None
+        self._actor = actor_row(self.episode.present)
+        self._referee = Referee(
+            self.episode.scenario, self._actor, float(self.episode.ball[1]), self.config
+        )
         self._events = {name: False for name in EVENT_NAMES}
         self._read_world()
         observations = self._observe()
@@ -198,17 +202,14 @@ class raw_env(ParallelEnv, EzPickle):
         for i in self._live_rows:
             if commands[i][3] > 0.0 and world.kick(i, commands[i][3]):
                 kicked_by.append(i)
-                self._last_kicker = i
         world.set_commands(commands)
         world.step()
         self.num_cycles += 1
         self._read_world()
-        shared = detect(self._robots, world.present, self._ball, kicked_by, self.config)
-        success = self._success(shared)
-        over = success or (
-            self.episode.scenario != "free"
-            and (shared["ball_out"] or shared["goal"] or shared["own_goal"])
+        shared = detect(
+            self._robots, world.present, self._ball, kicked_by, self.config, self._actor
         )
+        success, over = self._referee.judge(shared, kicked_by, float(self._ball[1]))
         truncated = self.num_cycles >= self.config.max_cycles
         reward = 1.0 if success else 0.0
         observations = self._observe()
@@ -279,14 +280,6 @@ class raw_env(ParallelEnv, EzPickle):
                 )
             commands[AGENTS.index(agent)] = np.clip(action, -1.0, 1.0)
         return commands
-
-    def _success(self, shared: dict[str, bool]) -> bool:
-        if self.episode.scenario == "pass":
-            receiver = AGENTS.index("receiver")
-            return shared["ball_received"] and self._last_kicker not in (None, receiver)
-        if self.episode.scenario == "shoot":
-            return shared["goal"]
-        return False
 
     # ----------------------------------------------------------------------------- observations
     def _read_world(self) -> None:
