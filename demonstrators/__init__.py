@@ -6,9 +6,13 @@ Registered policies: ``pass`` and ``shoot`` (the passer's behaviours), ``receive
 ``"module:Class"``.
 """
 
+from demonstrators.avoiding import AvoidPolicy
+from demonstrators.clearing import ClearPolicy
 from demonstrators.dataset import DatasetError, DemonstrationSet, Episode
 from demonstrators.idle import IdlePolicy
+from demonstrators.intercepting import InterceptPolicy
 from demonstrators.kicking import BallToTarget, PassPolicy, ShootPolicy
+from demonstrators.marking import MarkPolicy
 from demonstrators.policy import (
     Policy,
     PolicyError,
@@ -23,15 +27,23 @@ from demonstrators.supporting import ReceivePolicy, WatchPolicy
 register_policy("pass", lambda agent: PassPolicy(agent))
 register_policy("shoot", lambda agent: ShootPolicy(agent))
 register_policy("receive", lambda agent: ReceivePolicy(agent))
+register_policy("intercept", lambda agent: InterceptPolicy(agent))
+register_policy("avoid", lambda agent: AvoidPolicy(agent))
+register_policy("mark", lambda agent: MarkPolicy(agent))
+register_policy("clear", lambda agent: ClearPolicy(agent))
 register_policy("watch", lambda agent: WatchPolicy(agent))
 register_policy("idle", lambda agent: IdlePolicy(agent))
 
 __all__ = [
+    "AvoidPolicy",
     "BallToTarget",
+    "ClearPolicy",
     "DatasetError",
     "DemonstrationSet",
     "Episode",
     "IdlePolicy",
+    "InterceptPolicy",
+    "MarkPolicy",
     "PassPolicy",
     "Policy",
     "PolicyError",

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from demonstrators.subgoals import SubGoal
 from msl_env.files import atomic_open
 
 FORMAT = "msl-demonstrations"
@@ -133,6 +134,14 @@ class DemonstrationSet:
         """Whether `agent`'s policy reported its phases (a person or a user's class may not:
         then there is no ground truth to score a segmentation against)."""
         return bool(self.metadata.get("phases_reported", {}).get(agent, True))
+
+    def subgoals(self, agent: str) -> list[SubGoal]:
+        """The sub-goals `agent`'s policy declared (`demonstrators.subgoals`; [] when none):
+        ground truth for scoring a discovery, never an input to it."""
+        try:
+            return [SubGoal.from_json(g) for g in self.metadata.get("subgoals", {}).get(agent, [])]
+        except (ValueError, AttributeError) as err:
+            raise DatasetError(f"the sub-goals of {agent!r} are malformed: {err}") from err
 
     def phase_labels(self, agent: str, index: int) -> list[str]:
         """Episode `index`'s phase names of `agent`, one per sample."""

@@ -34,15 +34,36 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from demonstrators.ego import EgoReader, EgoView, command
+from demonstrators.subgoals import SubGoal
 from msl_env import SoccerConfig
 from msl_env.geometry import wrap_angle
 
 TURN_IN = 0.6
 """Distance (m) from the ball at which the approach starts turning to face it."""
+
+APPROACH_END = SubGoal("approach", {"ball_distance": (0.065, 0.055), "ball_angle": (0.0, 0.17)})
+"""At the ball: the approach stops when its own view puts the ball within `Style.gap` (3-7 cm)
++ 3 cm and 0.12 rad; its last sample is one step (up to 2 cm, a few hundredths of a rad) before
+that, and the camera errs by about a centimetre."""
+
+
+def turned_to(variable: str, tolerance: float, value: float = 0.0) -> SubGoal:
+    """The end of a turn around the ball that brings `variable` (a ``ball_X_angle``) to
+    `value`: the ball still at the kicker (the orbit keeps `Style.gap`; the approach's 0.12 rad
+    bearing rule no longer holds while orbiting)."""
+    return SubGoal(
+        "turn",
+        {
+            variable: (value, tolerance),
+            "ball_distance": (0.055, 0.05),
+            "ball_angle": (0.0, 0.25),
+        },
+    )
 
 
 @dataclass(frozen=True)
@@ -85,6 +106,13 @@ class BallToTarget:
 
     phases: tuple[str, ...] = ("wait", "approach", "turn", "dribble", "kick", "after")
     """In order: each phase's handler `_<phase>` hands on to the next one when it is done."""
+    subgoals: tuple[SubGoal, ...] = (APPROACH_END,)
+    overshoot: ClassVar[dict[str, tuple[float, float]]] = {
+        "gap": (-0.02, 0.04),
+        "tolerance": (0.0, 0.03),
+    }
+    """Style fields an imperfect demonstrator perturbs, by how much at strength 1
+    (`demonstrators.imperfect`): it stops at another gap and accepts a rougher alignment."""
 
     def __init__(self, agent: str = "passer", config: SoccerConfig | None = None):
         self.config = config or SoccerConfig()
@@ -223,6 +251,9 @@ class BallToTarget:
 class PassPolicy(BallToTarget):
     """Pass to the receiver; the ball should arrive at `Style.arrival_speed`."""
 
+    subgoals = (APPROACH_END, turned_to("ball_receiver_angle", 0.08))
+    """The turn stops within `Style.tolerance` (0.03-0.06 rad) in its own view."""
+
     def __init__(
         self, agent: str = "passer", config: SoccerConfig | None = None, receiver: str = "receiver"
     ):
@@ -243,6 +274,9 @@ class ShootPolicy(BallToTarget):
     """Shoot into the opponent goal, aiming `Style.aim` metres off the centre of the mouth."""
 
     phases = ("wait", "approach", "turn", "kick", "after")
+    subgoals = (APPROACH_END, turned_to("ball_goal_angle", 0.16))
+    """The turn lines up the aim, up to 0.5 m off the goal's centre (0.14 rad from 3.5 m), within
+    `Style.tolerance`."""
 
     def target(self, view: EgoView) -> complex | None:
         goal, own = view.goals.get("opponent_goal"), view.goals.get("own_goal")

@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from demonstrators.dataset import DemonstrationSet
+from demonstrators.imperfect import Imperfect
 from demonstrators.policy import UNKNOWN_PHASE, Policy, make_policy
 from msl_env import AGENTS, SoccerConfig, observation_layout, state_layout
 from msl_env.events import EVENT_NAMES
@@ -21,8 +22,14 @@ from msl_env.scenarios import SCENARIOS
 DEFAULT_CAST: dict[str, dict[str, str]] = {
     "pass": {"passer": "pass", "receiver": "receive", "observer": "watch"},
     "shoot": {"passer": "shoot", "receiver": "idle", "observer": "watch"},
+    "receive": {"passer": "intercept", "receiver": "idle", "observer": "watch"},
+    "avoid": {"passer": "avoid", "receiver": "idle", "observer": "watch"},
+    "mark": {"passer": "mark", "receiver": "idle", "observer": "watch"},
+    "clear": {"passer": "clear", "receiver": "idle", "observer": "watch"},
 }
 """Which registered policy plays each agent, per behaviour."""
+STYLES: tuple[str, ...] = ("scripted", "imperfect")
+"""How the demonstrator acts: as scripted, or imperfectly (`demonstrators.imperfect`)."""
 
 
 def default_cast(behavior: str) -> dict[str, str]:
@@ -40,15 +47,21 @@ def record(
     config: SoccerConfig | None = None,
     max_cycles: int | None = None,
     on_episode: Callable[[int], None] | None = None,
+    style: str = "scripted",
+    strength: float = 0.5,
 ) -> DemonstrationSet:
     """Record `episodes` demonstrations of `behavior`.
 
     `demonstrator` (a registered policy name or ``module:Class``) plays the passer, overriding
     the default for the behaviour; `cast` overrides any agent's policy. `scenario` defaults to the
     behaviour's own scenario (``pass``/``shoot``) or ``free`` for a behaviour the env does not
-    know. `on_episode(i)` is called after each episode (progress bars)."""
+    know. `on_episode(i)` is called after each episode (progress bars). `style` ``imperfect``
+    has the passer act out its scripted behaviour imperfectly at `strength` in [0, 1]
+    (`demonstrators.imperfect`; ignored when scripted)."""
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive int, got {episodes!r}")
+    if style not in STYLES:
+        raise ValueError(f"unknown style {style!r}; styles are {STYLES}")
     from msl_env import soccer_v0  # the env (and pymunk) only when recording
 
     roles = default_cast(behavior)
@@ -60,6 +73,8 @@ def record(
     scenario = scenario or (behavior if behavior in SCENARIOS else "free")
     env = soccer_v0.parallel_env(scenario=scenario, config=config, max_cycles=max_cycles)
     policies: dict[str, Policy] = {a: make_policy(roles[a], a) for a in AGENTS}
+    if style == "imperfect":
+        policies["passer"] = Imperfect(policies["passer"], strength, env.config)
     phase_names = {a: list(p.phases) for a, p in policies.items()}
 
     seeds = np.random.SeedSequence(seed).spawn(episodes)
@@ -77,11 +92,18 @@ def record(
         "scenario": scenario,
         "seed": seed,
         "policies": roles,
+        "style": style,
+        "strength": float(strength) if style == "imperfect" else 0.0,
         "phase_names": phase_names,
         "phases_reported": {a: names != [UNKNOWN_PHASE] for a, names in phase_names.items()},
         "observer_fields": list(observation_layout("observer").names),
         "state_fields": list(state_layout().names),
         "event_names": list(EVENT_NAMES),
+        "subgoals": {
+            a: [goal.to_json() for goal in p.subgoals]
+            for a, p in policies.items()
+            if getattr(p, "subgoals", ())
+        },
         "env_config": env.config.to_dict(),
         "dt": env.config.dt,
     }

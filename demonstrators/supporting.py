@@ -49,21 +49,25 @@ class ReceivePolicy:
             return command(complex(creep, 0.0), face, 0.0, self.config)
         if ball_velocity is not None:
             v = complex(*ball_velocity)
-            closing = -(v.real * view.ball.real + v.imag * view.ball.imag) / abs(view.ball)
-            if closing > 0.5:
+            if closing_speed(view.ball, v) > 0.5:
                 self.phase = "intercept"
-                # the point of the ball's path closest to us, reached sideways
-                t = max(0.0, -(view.ball.real * v.real + view.ball.imag * v.imag) / abs(v) ** 2)
-                meet = view.ball + v * t
-                lateral = complex(0.0, meet.imag)
-                speed = min(1.5, 2.5 * abs(lateral))
-                return command(
-                    cmath.rect(speed, cmath.phase(lateral)) if abs(lateral) > 0.02 else 0j,
-                    face,
-                    0.0,
-                    self.config,
-                )
+                return command(onto_path(view.ball, v, 1.5), face, 0.0, self.config)
         return command(0j, face, 0.0, self.config)
+
+
+def closing_speed(ball: complex, velocity: complex) -> float:
+    """How fast a ball at body-frame `ball` moving at `velocity` comes closer, m/s."""
+    return -(velocity.real * ball.real + velocity.imag * ball.imag) / abs(ball)
+
+
+def onto_path(ball: complex, velocity: complex, top_speed: float) -> complex:
+    """The body-frame velocity that moves a robot sideways onto a rolling ball's path: towards
+    the point of the path closest to it (its body-y offset), at most `top_speed`."""
+    t = max(0.0, -(ball.real * velocity.real + ball.imag * velocity.imag) / abs(velocity) ** 2)
+    meet = ball + velocity * t
+    lateral = complex(0.0, meet.imag)
+    speed = min(top_speed, 2.5 * abs(lateral))
+    return cmath.rect(speed, cmath.phase(lateral)) if abs(lateral) > 0.02 else 0j
 
 
 class WatchPolicy:

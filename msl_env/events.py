@@ -13,9 +13,10 @@
 ``ball_controlled``    the same test as ``ball_received`` for the *actor*: the actor has the
                        ball under control
 ``actor_bumped``       the actor's bumper is within ``BUMP_GAP`` of another robot's
-``marking``            the actor marks: its surface ``MARK_DISTANCE`` from the ball's, the ball
-                       within ``MARK_ANGLE`` of its heading, and the own goal's centre within
-                       ``MARK_ANGLE`` of straight behind it as seen from the ball
+``marking``            the actor marks: it stands (slower than ``MARK_SPEED``) with its surface
+                       ``MARK_DISTANCE`` from the ball's, the ball within ``MARK_ANGLE`` of its
+                       heading and the own goal's centre within ``MARK_ANGLE`` of straight
+                       behind it (the angle between ball and goal at the actor >= pi - it)
 ``ball_at_flank``      the ball's centre is at least ``FLANK_Y`` from the long axis (|y|) and
                        it moves away from the own goal's centre
 =====================  =========================================================================
@@ -59,7 +60,9 @@ MARK_DISTANCE = (1.25, 2.25)
 """Surface distances (m) from the ball at which a robot marks it."""
 MARK_ANGLE = 0.3
 """Largest bearing of the ball (rad) and largest deviation of the own goal from straight behind
-the marking robot (as seen from the ball) that still count as marking."""
+the marking robot that still count as marking."""
+MARK_SPEED = 0.3
+"""Largest speed (m/s) of a robot that counts as standing on its marking spot."""
 FLANK_Y = 4.5
 """Distance from the long axis (m) beyond which the ball is on a flank (the outer 1.5 m)."""
 _RECEIVER = AGENTS.index("receiver")
@@ -142,13 +145,14 @@ def _marking(
 ) -> bool:
     if not present[actor]:
         return False
-    x, y, heading = map(float, robots[actor][:3])
+    x, y, heading, vx, vy, _ = map(float, robots[actor])
     to_ball = math.atan2(float(ball[1]) - y, float(ball[0]) - x)
     to_goal = math.atan2(-y, -config.field.half_length - x)
     gap = math.hypot(float(ball[0]) - x, float(ball[1]) - y) - config.robot.radius
     gap -= config.ball.radius
     return (
-        MARK_DISTANCE[0] <= gap <= MARK_DISTANCE[1]
+        math.hypot(vx, vy) <= MARK_SPEED
+        and MARK_DISTANCE[0] <= gap <= MARK_DISTANCE[1]
         and abs(wrap_float(to_ball - heading)) <= MARK_ANGLE
         and abs(wrap_float(to_goal - to_ball)) >= math.pi - MARK_ANGLE
     )
