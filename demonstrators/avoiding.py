@@ -57,7 +57,7 @@ class AvoidPolicy(BallToTarget):
         ),
         APPROACH_END,
     )
-    overshoot: ClassVar[dict[str, tuple[float, float]]] = {"gap": (-0.02, 0.04)}
+    overshoot: ClassVar[dict[str, tuple[float, float]]] = {"gap": (-0.02, 0.02)}
     """An imperfect demonstrator stops at another gap (`demonstrators.imperfect`)."""
 
     def __init__(

@@ -5,9 +5,11 @@ strength)` wraps any scripted passer-role policy (one that names its `overshoot`
 keeps its phases and sub-goals: the script still decides *what* to do from its own
 observation, the model below changes *how* it is done. With strength s in [0, 1] (default 0.5):
 
-- **Noisy commands**: Gaussian noise, fresh every control step, on the velocity command (std
-  ``0.12 s`` of the top speed: 0.3 s m/s) and the turn command (std ``0.1 s`` of the top turn
-  rate: 0.6 s rad/s); the drive's acceleration limits smooth it into a wobble.
+- **Noisy commands**: Gaussian noise, fresh every control step, on the velocity and turn
+  commands, its std growing with the command (signal-dependent, as human motor noise is:
+  Harris & Wolpert 1998): ``s (0.25 |c| + 0.01)`` for a command c normalised by its top value
+  (at s = 1 and full speed 0.65 m/s; 0.025 m/s while creeping onto the ball); the drive's
+  acceleration limits smooth it into a wobble.
 - **Uneven speed**: the velocity command is scaled by a factor that drifts slowly around 1 (an
   Ornstein-Uhlenbeck process, time constant 1 s, std ``0.3 s``, clipped to [0.4, 1.6]).
 - **Hesitations**: pauses of 0.2-0.8 s (uniform) standing still, starting at random at a rate
@@ -35,10 +37,9 @@ import numpy as np
 from demonstrators.subgoals import SubGoal
 from msl_env import SoccerConfig
 
-VELOCITY_NOISE = 0.12
-"""Std of the velocity command noise at strength 1, as a fraction of the top speed."""
-TURN_NOISE = 0.1
-"""Std of the turn command noise at strength 1, as a fraction of the top turn rate."""
+COMMAND_NOISE = (0.25, 0.01)
+"""Std of the command noise at strength 1: this fraction of the command plus this fraction of
+its top value (velocity components and turn rate alike)."""
 SPEED_DRIFT = 0.3
 """Std of the slowly drifting speed factor at strength 1."""
 SPEED_TIME = 1.0
@@ -104,6 +105,6 @@ class Imperfect:
             return np.zeros(4, dtype=np.float32)
         out = action.astype(float)
         out[:2] = out[:2] * float(np.clip(self.speed_factor, 0.4, 1.6))
-        out[:2] += self.rng.normal(0.0, s * VELOCITY_NOISE, 2)
-        out[2] += self.rng.normal(0.0, s * TURN_NOISE)
+        relative, floor = COMMAND_NOISE
+        out[:3] += self.rng.normal(0.0, s * (relative * np.abs(out[:3]) + floor))
         return np.clip(out, -1.0, 1.0).astype(np.float32)

@@ -108,7 +108,7 @@ class BallToTarget:
     """In order: each phase's handler `_<phase>` hands on to the next one when it is done."""
     subgoals: tuple[SubGoal, ...] = (APPROACH_END,)
     overshoot: ClassVar[dict[str, tuple[float, float]]] = {
-        "gap": (-0.02, 0.04),
+        "gap": (-0.02, 0.02),
         "tolerance": (0.0, 0.03),
     }
     """Style fields an imperfect demonstrator perturbs, by how much at strength 1

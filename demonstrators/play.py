@@ -22,6 +22,10 @@ from msl_env.layout import AGENTS
 RESULTS = {
     "pass": "the receiver has the ball under control",
     "shoot": "the ball is in the goal",
+    "receive": "the passer has held the rolling ball under control for 0.5 s",
+    "avoid": "the passer went around the robot and has held the ball for 0.5 s",
+    "mark": "the passer has marked the ball (between it and the own goal) for 0.5 s",
+    "clear": "the passer cleared the ball to the left flank",
 }
 """What success means, per scenario, in words."""
 

@@ -4,6 +4,8 @@
 with the scripted cast (a progress bar goes to stderr) and writes them atomically. A user's own
 demonstrator plays the passer with ``--demonstrator package.module:Class``; with it, a behaviour
 name the package does not know is recorded in the ``free`` scenario (no result, no early end).
+``--style imperfect --strength 0.5`` has the scripted passer act its behaviour out imperfectly
+(`demonstrators.imperfect`).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from demonstrators.recorder import DEFAULT_CAST, record
+from demonstrators.recorder import DEFAULT_CAST, STYLES, record
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +35,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--max-cycles", type=int, default=None, help="truncate episodes after N control steps"
+    )
+    parser.add_argument(
+        "--style",
+        default="scripted",
+        choices=STYLES,
+        help="how the passer acts: as scripted or imperfectly (default scripted)",
+    )
+    parser.add_argument(
+        "--strength",
+        type=float,
+        default=0.5,
+        help="how imperfect, in [0, 1], with --style imperfect (default 0.5)",
     )
 
 
@@ -54,10 +68,13 @@ def main(args: argparse.Namespace) -> int:
             demonstrator=args.demonstrator,
             max_cycles=args.max_cycles,
             on_episode=lambda _: bar.update(),
+            style=args.style,
+            strength=args.strength,
         )
     path = dataset.save(args.out)
+    style = "" if args.style == "scripted" else f" imperfect ({args.strength:g})"
     print(
-        f"wrote {path}: {dataset.n_episodes} {args.behavior} demonstrations, "
+        f"wrote {path}: {dataset.n_episodes}{style} {args.behavior} demonstrations, "
         f"{len(dataset.observations)} samples, {int(dataset.success.sum())} successful"
     )
     return 0
