@@ -61,8 +61,9 @@ class Imperfect:
         if not 0.0 <= strength <= 1.0:
             raise ValueError(f"strength must be in [0, 1], got {strength!r}")
         if not isinstance(getattr(policy, "overshoot", None), dict):
+            name = getattr(policy, "name", None) or type(policy).__qualname__
             raise ValueError(
-                f"{type(policy).__qualname__} is not a scripted passer-role policy (it names no "
+                f"{name} is not a scripted passer-role policy (it names no "
                 "overshoot fields); the imperfect style wraps the package's scripted behaviours"
             )
         self.policy = policy

@@ -23,7 +23,7 @@ RECEIVE_OFFSET = (0.5, 1.2)
 """Distance (m) to the side of the actor's centre at which the ``receive`` ball is aimed."""
 RECEIVE_ARRIVAL = (0.8, 1.5)
 """Speed (m/s) the ``receive`` ball would still have at its aim point; its start speed follows
-from the rolling deceleration (3.0-4.1 m/s over 5-8 m)."""
+from the rolling deceleration (2.9-4.1 m/s over 5-8 m)."""
 CLEAR_TURN = 2.4
 """The ``clear`` lane: the ball's direction from the own goal turned by pi - this (0.74 rad)
 towards the left flank (the clearing demonstrator aims at 2.25-2.55)."""

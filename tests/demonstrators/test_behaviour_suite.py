@@ -123,8 +123,12 @@ def test_the_clearing_kick_goes_to_the_left_flank():
 
 @pytest.mark.parametrize(
     ("name", "cls"),
-    [("intercept", InterceptPolicy), ("avoid", AvoidPolicy), ("mark", MarkPolicy)]
-    + [("clear", ClearPolicy)],
+    [
+        ("intercept", InterceptPolicy),
+        ("avoid", AvoidPolicy),
+        ("mark", MarkPolicy),
+        ("clear", ClearPolicy),
+    ],
 )
 def test_the_new_policies_are_registered_and_cast(name, cls):
     """Each policy is registered by name and plays the passer in its behaviour's cast (the

@@ -96,7 +96,7 @@ def test_a_data_set_stores_and_reads_back_the_subgoals(tmp_path):
 def test_a_malformed_stored_subgoal_is_a_dataset_error():
     data = record("mark", 1, seed=0)
     data.metadata["subgoals"]["passer"][0]["variables"]["ball_distance"] = [1.75, -1.0]
-    with pytest.raises(DatasetError, match="'passer'.*ball_distance"):
+    with pytest.raises(DatasetError, match=r"'passer'.*ball_distance"):
         data.subgoals("passer")
 
 

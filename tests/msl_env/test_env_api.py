@@ -36,6 +36,7 @@ from msl_env import (
     state_layout,
 )
 from msl_env.events import EVENT_NAMES
+from msl_env.scenarios import SCENARIOS
 
 # PettingZoo's suites pass reset options of their own ({"options": 1}), which the env warns
 # about and ignores, and advise "<name>_<number>" agent names, which would hide the roles.
@@ -47,7 +48,7 @@ _WALL_Y = _FIELD.half_width + _FIELD.margin  # 7 m
 
 
 # ------------------------------------------------------------------------- PettingZoo suites
-@pytest.mark.parametrize("scenario", ["pass", "shoot", "free"])
+@pytest.mark.parametrize("scenario", SCENARIOS)
 @_UNKNOWN_OPTIONS
 def test_parallel_api(scenario):
     parallel_api_test(soccer_v0.parallel_env(scenario=scenario), num_cycles=1000)
