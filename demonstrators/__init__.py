@@ -1,9 +1,11 @@
 """Scripted demonstrators behind one small `Policy` protocol, and the recorder of demonstrations.
 
-Registered policies: ``pass`` and ``shoot`` (the passer's behaviours), ``receive`` (the receiver),
-``watch`` (the observer while it observes), ``idle`` (stands still). Any object with
-`act(observation)` can stand in (`reset(seed)`, `phase` and `phases` are optional); pass
-``"module:Class"``.
+Registered policies: ``pass``, ``shoot``, ``intercept`` (the ``receive`` behaviour), ``avoid``,
+``mark`` and ``clear`` (the passer's behaviours, each declaring its sub-goals,
+`demonstrators.subgoals`), ``receive`` (the pass receiver), ``watch`` (the observer while it
+observes), ``idle`` (stands still). Any object with `act(observation)` can stand in
+(`reset(seed)`, `phase` and `phases` are optional); pass ``"module:Class"``. A scripted passer
+can also act imperfectly (`demonstrators.imperfect`, ``record(..., style="imperfect")``).
 """
 
 from demonstrators.avoiding import AvoidPolicy

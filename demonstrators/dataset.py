@@ -7,8 +7,10 @@ Per episode and per sample t = 0..T (t = 0 is the reset observation, sample t+1 
   action was taken from sample t (the last sample repeats the final phase);
 - ``events``: the env's events of the step that led to sample t (all False at t = 0);
 plus per-episode seeds and outcomes, and JSON metadata (format version, behaviour, policies,
-environment configuration, names of every column) stored inside the same file as a UTF-8 byte
-array. Episodes are concatenated; ``starts[i]:starts[i+1]`` are episode i's samples.
+how the demonstrator acted (``style``, ``strength``), the declared sub-goals (``subgoals``,
+`demonstrators.subgoals`; ground truth for scoring), environment configuration, names of every
+column) stored inside the same file as a UTF-8 byte array. Episodes are concatenated;
+``starts[i]:starts[i+1]`` are episode i's samples.
 
 Writes are atomic (temporary file, then rename). Loading checks the format and every shape, and a
 corrupt or foreign file raises `DatasetError` naming the file and the problem.

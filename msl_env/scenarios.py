@@ -1,28 +1,63 @@
 """Scenarios: where an episode starts, which result it rewards, and when it ends.
 
-=========  ======================================================  ==============================
-scenario   start (all ranges uniform, world frame, +x = attack)    success (team reward +1, ends)
-=========  ======================================================  ==============================
-``pass``   ball x in [-5, 3], y in [-3.5, 3.5]; passer 1.5-3.5 m   the receiver has the ball under
-           from the ball in any direction, heading within 90 deg   control (``ball_received``)
-           of the ball; receiver 3.5-6.5 m from the ball, at       after another robot kicked it
-           least 30 deg away from the passer's side, facing the
-           ball; observer 2.5-6 m from the ball facing the play
-``shoot``  ball x in [0, 5.5], y in [-3.5, 3.5] (3.5-9 m from      the ball crosses the opponent
-           the goal); passer 1.5-3.5 m from the ball; receiver     goal line between the posts
-           and observer 2.5-6 m from the ball, clear of the shot   (``goal``)
-``free``   ball and robots anywhere on the field                   none (never terminates)
-=========  ======================================================  ==============================
+The *actor* is the robot that demonstrates: the passer, or the observer when the passer is
+absent (the learner practises a behaviour in the passer's place). A result that is *held* must
+last 0.5 s (`msl_env.referee.HOLD_TIME`, 10 consecutive steps).
 
-In ``pass`` and ``shoot`` the episode also ends (without reward) when the ball leaves the
+===========  ====================================================  ============================
+scenario     start (all ranges uniform, world frame, +x = attack)  success (team reward +1, ends)
+===========  ====================================================  ============================
+``pass``     ball x in [-5, 3], y in [-3.5, 3.5]; passer 1.5-3.5   the receiver has the ball
+             m from the ball in any direction, heading within 90   under control
+             deg of the ball; receiver 3.5-6.5 m from the ball,    (``ball_received``) after
+             at least 30 deg away from the passer's side, facing   another robot kicked it
+             the ball; observer 2.5-6 m from the ball facing the
+             play
+``shoot``    ball x in [0, 5.5], y in [-3.5, 3.5] (3.5-9 m from    the ball crosses the opponent
+             the goal); passer 1.5-3.5 m from the ball; receiver   goal line between the posts
+             and observer 2.5-6 m from the ball, clear of the      (``goal``)
+             shot
+``free``     ball and robots anywhere on the field                 none (never terminates)
+``receive``  passer x in [-6, 6], y in [-4, 4], heading within     the actor has held the ball
+             72 deg of the ball; the ball 5-8 m from it, rolling   under control
+             towards a point 0.5-1.2 m to either side of the       (``ball_controlled``, the
+             actor's centre, at 2.9-4.1 m/s (so it would pass      test of ``ball_received``)
+             there at 0.8-1.5 m/s); receiver (idle: it passed)     for 0.5 s
+             1-1.5 m behind the ball's start; observer 2.5-6 m
+             from the ball, 1.5 m clear of its whole path
+``avoid``    ball x in [-6, 6], y in [-3, 3]; passer 3-5 m from    the actor has held the ball
+             it, heading within 90 deg of it; receiver (idle: the  under control for 0.5 s;
+             obstacle) on the passer-ball segment, 40-60 % of the  ends without reward when
+             way, within 0.1 m of it; observer 2.5-6 m from the    the actor touches another
+             ball, 1.8 m clear of the segment                      robot (``actor_bumped``)
+``mark``     ball x in [-6.5, -1], y in [-4, 4] (own half);        the actor has marked
+             passer 2-5 m from it, 1.5 m or more from the marking  (``marking``: standing
+             spot (1.75 m from the ball towards the own goal's     1.25-2.25 m from the ball,
+             centre), its straight way there 0.8 m clear of ball   facing it, the own goal
+             and receiver; receiver (idle: the opponent on the     behind it) for 0.5 s
+             ball) 1.2-2 m from the ball on its far side from the
+             goal; observer 2.5-6 m from the ball, clear of the
+             passer's way to the spot
+``clear``    ball x in [-7.5, -5], y in [0.5, 3.5] (near the own   the ball, last kicked by the
+             goal, on the left); passer 1.5-3.5 m from it;         actor, reaches the flank on
+             receiver (idle) and observer 2.5-6 m from it, 1.5 m   the side it started on
+             clear of the clearing lane (0.74 rad left of          (``ball_at_flank``: |y| >=
+             straight away from the own goal)                      4.5 m, moving away from the
+                                                                   own goal)
+===========  ====================================================  ============================
+
+In every scenario but ``free`` the episode also ends (without reward) when the ball leaves the
 playing area or enters a goal that is not the result. Every robot keeps 1 m (centre to centre)
 from the others and from the ball, and stays 0.5 m inside the field lines; the observer is kept at
 least 1 m from the lines of play (ball to receiver, ball to goal, passer to ball) so it is never
-in the way. Rejection sampling draws these configurations.
+in the way. Rejection sampling draws these configurations (the suite's draws are in
+`msl_env.drills`).
 
 `reset(options=...)` accepts ``{"scenario": name, "poses": {agent: (x, y, heading)},
 "ball": (x, y[, vx, vy]), "absent": [agent, ...]}``; fixed poses are used as given, the rest are
-sampled. An absent robot is not in the physics, not in `agents`, and never seen.
+sampled. A ball given without a velocity lies still, except in ``receive``, where it is rolled
+towards the actor as the scenario draws it. An absent robot is not in the physics, not in
+`agents`, and never seen.
 """
 
 from __future__ import annotations

@@ -19,8 +19,9 @@ env = soccer_v0.parallel_env(scenario="pass", render_mode="rgb_array")
 A top-down 2D model of a RoboCup MSL field (18 m x 12 m, 2 m goals with posts and net boxes,
 boundary walls 1 m outside the lines) simulated with pymunk at 200 Hz and controlled at 20 Hz.
 Three identical omni-directional robots (radius 0.25 m, 30 kg) carry a kicker and an
-omni-directional camera: a **passer** and a **receiver** act out passes and shots, an
-**observer** watches (and later practises what it learned).
+omni-directional camera: a **passer** and a **receiver** act out passes, shots and the
+behaviour suite (receive, avoid, mark, clear), an **observer** watches (and later practises
+what it learned in the passer's place).
 
 ### Actions
 
@@ -43,9 +44,15 @@ Noise grows with range; occluded or out-of-range objects report fill values with
 ### Rewards and termination
 
 Scenario `pass`: +1 to every agent when the receiver has the ball under control after a kick by
-another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: always 0. `pass` and
-`shoot` terminate on their result or when the ball leaves play; every scenario truncates after
-`max_cycles` steps (default 400 = 20 s). See `msl_env.scenarios` and `msl_env.events`.
+another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: always 0. The
+behaviour suite's scenarios reward the *actor's* result (the passer's, or the observer's when
+the passer is absent): `receive`, a ball rolled past it held under control for 0.5 s; `avoid`,
+the ball reached around a robot standing in the way and held for 0.5 s (touching that robot
+ends the episode); `mark`, 0.5 s standing between the ball and the own goal, 1.25-2.25 m from
+the ball, facing it; `clear`, the ball kicked from near the own goal to the flank it started
+on. Every scenario but `free` terminates on its result or when the ball leaves play; every
+scenario truncates after `max_cycles` steps (default 400 = 20 s). See `msl_env.scenarios` (the
+start distributions) and `msl_env.events`.
 
 ### Arguments
 

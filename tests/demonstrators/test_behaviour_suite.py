@@ -141,3 +141,32 @@ def test_the_new_policies_are_registered_and_cast(name, cls):
     assert cast["passer"] == name
     assert all(cast[a] in registered_policies() for a in ("receiver", "observer"))
     assert make_policy("receive", "receiver").phases == ("wait", "intercept", "control")
+
+
+@pytest.mark.parametrize("behavior", sorted(BEHAVIORS))
+def test_the_observer_in_the_passers_place_succeeds_as_the_actor(behavior):
+    """As the learner practises (`learner.act.options.OptionsTask.reset`): a scenario start
+    with the passer absent and the observer at the passer's start pose, the ball where it was
+    (a receive ball rolled towards the observer), the receiver idle. The behaviour's own policy
+    playing the observer succeeds in >= 18 of 20 seeded episodes (measured: 20 of 20 each),
+    so every result is judged for the actor, not for the passer."""
+    from msl_env import AGENTS, soccer_v0
+    from msl_env.scenarios import resolve_options
+
+    env = soccer_v0.parallel_env(scenario=behavior)
+    policy = make_policy(DEFAULT_CAST[behavior]["passer"], "observer")
+    successes = 0
+    for seed in range(20):
+        start = resolve_options({}, behavior, env.config, np.random.default_rng(seed))
+        poses = {a: tuple(start.poses[AGENTS.index(a)]) for a in AGENTS}
+        poses["observer"] = poses.pop("passer")
+        options = {"poses": poses, "ball": tuple(start.ball[:2]), "absent": ["passer"]}
+        observations, _ = env.reset(seed=seed, options=options)
+        policy.reset(seed)
+        infos = {}
+        while env.agents:
+            actions = {a: np.zeros(4, np.float32) for a in env.agents}
+            actions["observer"] = policy.act(observations["observer"])
+            observations, _, _, _, infos = env.step(actions)
+        successes += infos["observer"]["success"]
+    assert successes >= 18

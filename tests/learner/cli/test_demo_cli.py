@@ -100,6 +100,26 @@ def test_observe_rejects_bad_input_by_name(argv, named, tmp_path):
     assert not out.exists()
 
 
+def test_observe_records_an_imperfect_demonstrator(tmp_path, capsys):
+    """``--behavior mark --style imperfect --strength 0.3``: the data set says so and equals
+    ``record`` with the same arguments; the summary line says how it was played."""
+    out = tmp_path / "mark.npz"
+    argv = ["--behavior", "mark", "--episodes", "2", "--style", "imperfect", "--strength", "0.3"]
+    assert run("observe", *argv, "--out", str(out)) == 0
+    data = DemonstrationSet.load(out)
+    assert (data.metadata["style"], data.metadata["strength"]) == ("imperfect", 0.3)
+    expected = record("mark", 2, seed=0, style="imperfect", strength=0.3)
+    assert np.array_equal(data.states, expected.states)
+    assert "2 imperfect (0.3) mark demonstrations" in capsys.readouterr().out
+
+
+def test_observe_rejects_a_strength_outside_0_1(tmp_path):
+    out = tmp_path / "x.npz"
+    with pytest.raises(ValueError, match=re.escape("strength must be in [0, 1], got 1.5")):
+        run("observe", "--style", "imperfect", "--strength", "1.5", "--out", str(out))
+    assert not out.exists()
+
+
 def test_observe_wants_an_npz_path(tmp_path):
     out = tmp_path / "demos.zip"
     with pytest.raises(ValueError, match=re.escape(f"--out must be a .npz file, got '{out}'")):
@@ -228,6 +248,13 @@ def test_env_demo_tells_a_successful_pass(capsys):
     assert out.count("ball_kicked by passer") == 1
     assert "ball_received" in out
     assert out.splitlines()[-1].startswith("success after")
+
+
+@pytest.mark.parametrize("scenario", ["receive", "avoid", "mark", "clear"])
+def test_env_demo_tells_each_suite_behaviour(scenario, capsys):
+    """Seed 0 of each suite scenario ends in success, told in words."""
+    assert run("env", "--scenario", scenario, "--seed", "0") == 0
+    assert capsys.readouterr().out.splitlines()[-1].startswith("success after")
 
 
 def test_env_demo_gif_has_one_frame_per_state(tmp_path, capsys):
