@@ -12,6 +12,7 @@ from demonstrators.avoiding import AvoidPolicy
 from demonstrators.clearing import ClearPolicy
 from demonstrators.dataset import DatasetError, DemonstrationSet, Episode
 from demonstrators.idle import IdlePolicy
+from demonstrators.imperfect import Imperfect
 from demonstrators.intercepting import InterceptPolicy
 from demonstrators.kicking import BallToTarget, PassPolicy, ShootPolicy
 from demonstrators.marking import MarkPolicy
@@ -24,6 +25,7 @@ from demonstrators.policy import (
     registered_policies,
 )
 from demonstrators.recorder import record
+from demonstrators.subgoals import SubGoal
 from demonstrators.supporting import ReceivePolicy, WatchPolicy
 
 register_policy("pass", lambda agent: PassPolicy(agent))
@@ -44,6 +46,7 @@ __all__ = [
     "DemonstrationSet",
     "Episode",
     "IdlePolicy",
+    "Imperfect",
     "InterceptPolicy",
     "MarkPolicy",
     "PassPolicy",
@@ -51,6 +54,7 @@ __all__ = [
     "PolicyError",
     "ReceivePolicy",
     "ShootPolicy",
+    "SubGoal",
     "UserPolicy",
     "WatchPolicy",
     "make_policy",

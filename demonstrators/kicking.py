@@ -9,7 +9,11 @@ and how hard it is kicked:
 - `ShootPolicy` (phases ``wait, approach, turn, kick, after``): the target is a point inside the
   opponent goal mouth, offset from the centre (never the centre every time); kicked hard.
 
-The controller acts on the agent's own noisy observation only.
+The controller acts on the agent's own noisy observation only. Each phase's handler hands on
+to the next phase of `phases` when it is done, so a behaviour with other phases (avoid, clear)
+reuses the approach and the turn by listing them. The sub-goals it declares
+(`demonstrators.subgoals`): the approach ends at the ball (`APPROACH_END`), the turn with the
+target lined up (`turned_to`).
 
 - **Wait**: stand still for a moment, as a demonstration starts on a signal (so the observer
   sees the start of the motion).

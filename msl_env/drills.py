@@ -132,7 +132,7 @@ def _avoid(config, rng, ball_xy, fixed):
     return poses, ball_xy, [("observer", passer, ball_xy, 1.8)]
 
 
-def mark_spot(ball_xy: np.ndarray, config: SoccerConfig, distance: float = 1.75) -> np.ndarray:
+def _mark_spot(ball_xy: np.ndarray, config: SoccerConfig, distance: float = 1.75) -> np.ndarray:
     """The centre of a robot `distance` m (surface to surface) from the ball towards the own
     goal's centre."""
     own_goal = np.array([-config.field.half_length, 0.0])
@@ -146,7 +146,7 @@ def _mark(config, rng, ball_xy, fixed):
     ball, 1.2-2 m from it on the far side from the own goal)."""
     if ball_xy is None:
         ball_xy = rng.uniform([-6.5, -4.0], [-1.0, 4.0])
-    spot = mark_spot(ball_xy, config)
+    spot = _mark_spot(ball_xy, config)
     passer, _ = uniform_around(rng, ball_xy, 2.0, 5.0)
     poses = {"passer": _pose(passer, facing(passer, ball_xy) + rng.uniform(-0.5, 0.5) * math.pi)}
     away = facing(spot, ball_xy) + rng.uniform(-1.0, 1.0)
