@@ -45,16 +45,16 @@ def draw(
         return None
     poses, ball_xy, lanes = drawn
     poses.update(fixed)
-    if scenario == "receive":
-        if fixed_ball is not None and len(fixed_ball) == 4:
-            ball = np.asarray(fixed_ball, dtype=float)
-        else:
-            ball = _roll_towards(config, rng, ball_xy, poses[actor][:2])
-            if ball is None:
-                return None
-        lanes = lanes + _receive_lanes(ball, config)
+    if fixed_ball is not None and len(fixed_ball) == 4:
+        ball = np.asarray(fixed_ball, dtype=float)
+    elif scenario == "receive":
+        ball = _roll_towards(config, rng, ball_xy, poses[actor][:2])
+        if ball is None:
+            return None
     else:
         ball = np.array([*ball_xy, 0.0, 0.0])
+    if scenario == "receive":
+        lanes = lanes + _receive_lanes(ball, config)
     return poses, ball, lanes
 
 

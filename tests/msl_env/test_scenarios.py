@@ -106,7 +106,7 @@ def test_mark_and_clear_starts_are_in_the_own_half():
 
 def test_a_receive_ball_given_without_velocity_rolls_towards_the_actor():
     """With the passer absent and the observer in its place (as the learner practises), a
-    ball given as (x, y) is rolled past the observer; one given with a velocity keeps it."""
+    ball given as (x, y) is rolled past the observer."""
     poses = {"observer": (0.0, 0.0, 0.0), "receiver": (7.5, 0.0, math.pi)}
     for seed in range(50):
         rng = np.random.default_rng(seed)
@@ -116,8 +116,6 @@ def test_a_receive_ball_given_without_velocity_rolls_towards_the_actor():
         assert velocity[0] < -3.0
         offset = abs(_cross(velocity / np.linalg.norm(velocity), -start.ball[:2]))
         assert 0.45 <= offset <= 1.25
-    given = resolve_options({"ball": (6.0, 0.0, -1.0, 0.5)}, "receive", CONFIG, rng)
-    assert given.ball.tolist() == [6.0, 0.0, -1.0, 0.5]
 
 
 # ----------------------------------------------------------------------------------- rules
@@ -227,3 +225,10 @@ def test_a_clear_is_a_kick_by_the_actor_that_reaches_the_starting_flank(
     assert seen[0][0]["ball_kicked"]
     assert seen[-1][0]["success"] == succeeds
     assert succeeds or seen[-1][0]["ball_out"]
+
+
+@pytest.mark.parametrize("scenario", SUITE)
+def test_a_ball_given_with_a_velocity_keeps_it(scenario):
+    rng = np.random.default_rng(0)
+    start = resolve_options({"ball": (-3.0, 1.0, 0.5, -0.25)}, scenario, CONFIG, rng)
+    assert start.ball.tolist() == [-3.0, 1.0, 0.5, -0.25]
