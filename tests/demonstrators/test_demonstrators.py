@@ -93,7 +93,7 @@ def test_passes_are_stopped_at_the_receiver(passes):
 
 
 def test_shots_enter_the_goal(shots):
-    """>= 90 of 100 shots cross the goal line between the posts (measured: 91 of 100; the misses
+    """>= 90 of 100 shots cross the goal line between the posts (measured: 93 of 100; the misses
     hit a post)."""
     goal = shots.metadata["event_names"].index("goal")
     assert shots.success.sum() >= 90
