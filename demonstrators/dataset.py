@@ -7,8 +7,10 @@ Per episode and per sample t = 0..T (t = 0 is the reset observation, sample t+1 
   action was taken from sample t (the last sample repeats the final phase);
 - ``events``: the env's events of the step that led to sample t (all False at t = 0);
 plus per-episode seeds and outcomes, and JSON metadata (format version, behaviour, policies,
-environment configuration, names of every column) stored inside the same file as a UTF-8 byte
-array. Episodes are concatenated; ``starts[i]:starts[i+1]`` are episode i's samples.
+how the demonstrator acted (``style``, ``strength``), the declared sub-goals (``subgoals``,
+`demonstrators.subgoals`; ground truth for scoring), environment configuration, names of every
+column) stored inside the same file as a UTF-8 byte array. Episodes are concatenated;
+``starts[i]:starts[i+1]`` are episode i's samples.
 
 Writes are atomic (temporary file, then rename). Loading checks the format and every shape, and a
 corrupt or foreign file raises `DatasetError` naming the file and the problem.
@@ -26,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from demonstrators.subgoals import SubGoal
 from msl_env.files import atomic_open
 
 FORMAT = "msl-demonstrations"
@@ -133,6 +136,14 @@ class DemonstrationSet:
         """Whether `agent`'s policy reported its phases (a person or a user's class may not:
         then there is no ground truth to score a segmentation against)."""
         return bool(self.metadata.get("phases_reported", {}).get(agent, True))
+
+    def subgoals(self, agent: str) -> list[SubGoal]:
+        """The sub-goals `agent`'s policy declared (`demonstrators.subgoals`; [] when none):
+        ground truth for scoring a discovery, never an input to it."""
+        try:
+            return [SubGoal.from_json(g) for g in self.metadata.get("subgoals", {}).get(agent, [])]
+        except (ValueError, AttributeError) as err:
+            raise DatasetError(f"the sub-goals of {agent!r} are malformed: {err}") from err
 
     def phase_labels(self, agent: str, index: int) -> list[str]:
         """Episode `index`'s phase names of `agent`, one per sample."""

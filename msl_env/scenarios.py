@@ -1,28 +1,63 @@
 """Scenarios: where an episode starts, which result it rewards, and when it ends.
 
-=========  ======================================================  ==============================
-scenario   start (all ranges uniform, world frame, +x = attack)    success (team reward +1, ends)
-=========  ======================================================  ==============================
-``pass``   ball x in [-5, 3], y in [-3.5, 3.5]; passer 1.5-3.5 m   the receiver has the ball under
-           from the ball in any direction, heading within 90 deg   control (``ball_received``)
-           of the ball; receiver 3.5-6.5 m from the ball, at       after another robot kicked it
-           least 30 deg away from the passer's side, facing the
-           ball; observer 2.5-6 m from the ball facing the play
-``shoot``  ball x in [0, 5.5], y in [-3.5, 3.5] (3.5-9 m from      the ball crosses the opponent
-           the goal); passer 1.5-3.5 m from the ball; receiver     goal line between the posts
-           and observer 2.5-6 m from the ball, clear of the shot   (``goal``)
-``free``   ball and robots anywhere on the field                   none (never terminates)
-=========  ======================================================  ==============================
+The *actor* is the robot that demonstrates: the passer, or the observer when the passer is
+absent (the learner practises a behaviour in the passer's place). A result that is *held* must
+last 0.5 s (`msl_env.referee.HOLD_TIME`, 10 consecutive steps).
 
-In ``pass`` and ``shoot`` the episode also ends (without reward) when the ball leaves the
+===========  ====================================================  ============================
+scenario     start (all ranges uniform, world frame, +x = attack)  success (team reward +1, ends)
+===========  ====================================================  ============================
+``pass``     ball x in [-5, 3], y in [-3.5, 3.5]; passer 1.5-3.5   the receiver has the ball
+             m from the ball in any direction, heading within 90   under control
+             deg of the ball; receiver 3.5-6.5 m from the ball,    (``ball_received``) after
+             at least 30 deg away from the passer's side, facing   another robot kicked it
+             the ball; observer 2.5-6 m from the ball facing the
+             play
+``shoot``    ball x in [0, 5.5], y in [-3.5, 3.5] (3.5-9 m from    the ball crosses the opponent
+             the goal); passer 1.5-3.5 m from the ball; receiver   goal line between the posts
+             and observer 2.5-6 m from the ball, clear of the      (``goal``)
+             shot
+``free``     ball and robots anywhere on the field                 none (never terminates)
+``receive``  passer x in [-6, 6], y in [-4, 4], heading within     the actor has held the ball
+             72 deg of the ball; the ball 5-8 m from it, rolling   under control
+             towards a point 0.5-1.2 m to either side of the       (``ball_controlled``, the
+             actor's centre, at 2.9-4.1 m/s (so it would pass      test of ``ball_received``)
+             there at 0.8-1.5 m/s); receiver (idle: it passed)     for 0.5 s
+             1-1.5 m behind the ball's start; observer 2.5-6 m
+             from the ball, 1.5 m clear of its whole path
+``avoid``    ball x in [-6, 6], y in [-3, 3]; passer 3-5 m from    the actor has held the ball
+             it, heading within 90 deg of it; receiver (idle: the  under control for 0.5 s;
+             obstacle) on the passer-ball segment, 40-60 % of the  ends without reward when
+             way, within 0.1 m of it; observer 2.5-6 m from the    the actor touches another
+             ball, 1.8 m clear of the segment                      robot (``actor_bumped``)
+``mark``     ball x in [-6.5, -1], y in [-4, 4] (own half);        the actor has marked
+             passer 2-5 m from it, 1.5 m or more from the marking  (``marking``: standing
+             spot (1.75 m from the ball towards the own goal's     1.25-2.25 m from the ball,
+             centre), its straight way there 0.8 m clear of ball   facing it, the own goal
+             and receiver; receiver (idle: the opponent on the     behind it) for 0.5 s
+             ball) 1.2-2 m from the ball on its far side from the
+             goal; observer 2.5-6 m from the ball, clear of the
+             passer's way to the spot
+``clear``    ball x in [-7.5, -5], y in [0.5, 3.5] (near the own   the ball, last kicked by the
+             goal, on the left); passer 1.5-3.5 m from it;         actor, reaches the flank on
+             receiver (idle) and observer 2.5-6 m from it, 1.5 m   the side it started on
+             clear of the clearing lane (0.74 rad left of          (``ball_at_flank``: |y| >=
+             straight away from the own goal)                      4.5 m, moving away from the
+                                                                   own goal)
+===========  ====================================================  ============================
+
+In every scenario but ``free`` the episode also ends (without reward) when the ball leaves the
 playing area or enters a goal that is not the result. Every robot keeps 1 m (centre to centre)
 from the others and from the ball, and stays 0.5 m inside the field lines; the observer is kept at
 least 1 m from the lines of play (ball to receiver, ball to goal, passer to ball) so it is never
-in the way. Rejection sampling draws these configurations.
+in the way. Rejection sampling draws these configurations (the suite's draws are in
+`msl_env.drills`).
 
 `reset(options=...)` accepts ``{"scenario": name, "poses": {agent: (x, y, heading)},
 "ball": (x, y[, vx, vy]), "absent": [agent, ...]}``; fixed poses are used as given, the rest are
-sampled. An absent robot is not in the physics, not in `agents`, and never seen.
+sampled. A ball given without a velocity lies still, except in ``receive``, where it is rolled
+towards the actor as the scenario draws it. An absent robot is not in the physics, not in
+`agents`, and never seen.
 """
 
 from __future__ import annotations
@@ -36,10 +71,12 @@ from typing import Any
 import numpy as np
 
 from msl_env.config import SoccerConfig
+from msl_env.drills import DRILLS, clear_of_lanes, draw
 from msl_env.geometry import wrap_angle
 from msl_env.layout import AGENTS
+from msl_env.placement import facing, segment_distance, uniform_around
 
-SCENARIOS: tuple[str, ...] = ("pass", "shoot", "free")
+SCENARIOS: tuple[str, ...] = ("pass", "shoot", "free", *DRILLS)
 _OPTION_KEYS = frozenset({"scenario", "poses", "ball", "absent"})
 _MAX_TRIES = 10_000
 
@@ -82,7 +119,12 @@ def resolve_options(
     present = tuple(a not in absent for a in AGENTS)
     fixed_poses = {a: _check_pose(a, p, config) for a, p in dict(options.get("poses", {})).items()}
     fixed_ball = _check_ball(options["ball"], config) if "ball" in options else None
-    poses, ball = _sample(scenario, config, rng, fixed_poses, fixed_ball)
+    actor = "passer" if present[AGENTS.index("passer")] else "observer"
+    if scenario in DRILLS:
+        poses, ball = _sample_drill(scenario, config, rng, fixed_poses, fixed_ball, actor)
+    else:
+        padded = None if fixed_ball is None else np.concatenate([fixed_ball, np.zeros(2)])[:4]
+        poses, ball = _sample(scenario, config, rng, fixed_poses, padded)
     return EpisodeSpec(scenario, poses, ball, present)
 
 
@@ -105,7 +147,7 @@ def _check_ball(ball: Any, config: SoccerConfig) -> np.ndarray:
             f"options['ball'] must be 2 or 4 finite numbers (x, y[, vx, vy]), got {ball!r}"
         )
     _check_inside("options['ball']", arr[:2], config, config.ball.radius)
-    return np.concatenate([arr, np.zeros(4 - arr.size)])
+    return arr
 
 
 def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float) -> None:
@@ -115,23 +157,6 @@ def _check_inside(what: str, xy: np.ndarray, config: SoccerConfig, radius: float
         raise ValueError(
             f"{what} at {tuple(xy.tolist())} is outside the walls (|x| <= {lim_x}, |y| <= {lim_y})"
         )
-
-
-def _uniform_around(rng: np.random.Generator, centre: np.ndarray, r_min: float, r_max: float):
-    direction = rng.uniform(-math.pi, math.pi)
-    radius = rng.uniform(r_min, r_max)
-    return centre + radius * np.array([math.cos(direction), math.sin(direction)]), direction
-
-
-def _facing(src: np.ndarray, dst: np.ndarray) -> float:
-    d = dst - src
-    return math.atan2(d[1], d[0])
-
-
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)
-    return float(np.linalg.norm(p - (a + t * ab)))
 
 
 def _sample(
@@ -146,21 +171,19 @@ def _sample(
         ball = fixed_ball if fixed_ball is not None else _sample_ball(scenario, f, rng)
         b = ball[:2]
         poses = {}
-        passer, _ = _uniform_around(rng, b, 1.5, 3.5)
-        poses["passer"] = np.array([*passer, _facing(passer, b) + rng.uniform(-0.5, 0.5) * math.pi])
+        passer, _ = uniform_around(rng, b, 1.5, 3.5)
+        poses["passer"] = np.array([*passer, facing(passer, b) + rng.uniform(-0.5, 0.5) * math.pi])
         if scenario == "pass":
-            receiver, direction = _uniform_around(rng, b, 3.5, 6.5)
-            away = abs(wrap_angle(direction - _facing(b, passer)))
+            receiver, direction = uniform_around(rng, b, 3.5, 6.5)
+            away = abs(wrap_angle(direction - facing(b, passer)))
             if away < math.radians(30):
                 continue
         else:
-            receiver, _ = _uniform_around(rng, b, 2.5, 6.0)
-        poses["receiver"] = np.array([*receiver, _facing(receiver, b) + rng.uniform(-0.3, 0.3)])
-        observer, _ = _uniform_around(rng, b, 2.5, 6.0)
+            receiver, _ = uniform_around(rng, b, 2.5, 6.0)
+        poses["receiver"] = np.array([*receiver, facing(receiver, b) + rng.uniform(-0.3, 0.3)])
+        observer, _ = uniform_around(rng, b, 2.5, 6.0)
         centre = (b + passer) / 2.0
-        poses["observer"] = np.array(
-            [*observer, _facing(observer, centre) + rng.uniform(-0.5, 0.5)]
-        )
+        poses["observer"] = np.array([*observer, facing(observer, centre) + rng.uniform(-0.5, 0.5)])
         if scenario == "free":
             for agent in AGENTS:
                 xy = rng.uniform(
@@ -173,7 +196,31 @@ def _sample(
         if _valid(scenario, stacked, b, config, fixed):
             stacked[:, 2] = wrap_angle(stacked[:, 2])
             return stacked, ball
-    raise ValueError(
+    raise ValueError(_unsampled(scenario, fixed, fixed_ball))
+
+
+def _sample_drill(
+    scenario: str,
+    config: SoccerConfig,
+    rng: np.random.Generator,
+    fixed: dict[str, np.ndarray],
+    fixed_ball: np.ndarray | None,
+    actor: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    for _ in range(_MAX_TRIES):
+        drawn = draw(scenario, config, rng, fixed, fixed_ball, actor)
+        if drawn is None:
+            continue
+        poses, ball, lanes = drawn
+        stacked = np.stack([poses[a] for a in AGENTS])
+        if _valid("free", stacked, ball[:2], config, fixed) and clear_of_lanes(lanes, poses, fixed):
+            stacked[:, 2] = wrap_angle(stacked[:, 2])
+            return stacked, ball
+    raise ValueError(_unsampled(scenario, fixed, fixed_ball))
+
+
+def _unsampled(scenario: str, fixed: dict, fixed_ball: np.ndarray | None) -> str:
+    return (
         f"could not sample a valid {scenario!r} start in {_MAX_TRIES} tries with the fixed poses "
         f"{ {a: tuple(p.tolist()) for a, p in fixed.items()} } and ball {fixed_ball}"
     )
@@ -220,7 +267,7 @@ def _valid(
         lanes.append((ball, goal))
         if (
             "receiver" not in fixed
-            and _segment_distance(xy[AGENTS.index("receiver")], ball, goal) < 1.5
+            and segment_distance(xy[AGENTS.index("receiver")], ball, goal) < 1.5
         ):
             return False
-    return all(_segment_distance(observer, a, b) >= 1.0 for a, b in lanes)
+    return all(segment_distance(observer, a, b) >= 1.0 for a, b in lanes)

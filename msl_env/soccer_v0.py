@@ -19,8 +19,9 @@ env = soccer_v0.parallel_env(scenario="pass", render_mode="rgb_array")
 A top-down 2D model of a RoboCup MSL field (18 m x 12 m, 2 m goals with posts and net boxes,
 boundary walls 1 m outside the lines) simulated with pymunk at 200 Hz and controlled at 20 Hz.
 Three identical omni-directional robots (radius 0.25 m, 30 kg) carry a kicker and an
-omni-directional camera: a **passer** and a **receiver** act out passes and shots, an
-**observer** watches (and later practises what it learned).
+omni-directional camera: a **passer** and a **receiver** act out passes, shots and the
+behaviour suite (receive, avoid, mark, clear), an **observer** watches (and later practises
+what it learned in the passer's place).
 
 ### Actions
 
@@ -43,9 +44,15 @@ Noise grows with range; occluded or out-of-range objects report fill values with
 ### Rewards and termination
 
 Scenario `pass`: +1 to every agent when the receiver has the ball under control after a kick by
-another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: always 0. `pass` and
-`shoot` terminate on their result or when the ball leaves play; every scenario truncates after
-`max_cycles` steps (default 400 = 20 s). See `msl_env.scenarios` and `msl_env.events`.
+another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: always 0. The
+behaviour suite's scenarios reward the *actor's* result (the passer's, or the observer's when
+the passer is absent): `receive`, a ball rolled past it held under control for 0.5 s; `avoid`,
+the ball reached around a robot standing in the way and held for 0.5 s (touching that robot
+ends the episode); `mark`, 0.5 s standing between the ball and the own goal, 1.25-2.25 m from
+the ball, facing it; `clear`, the ball kicked from near the own goal to the flank it started
+on. Every scenario but `free` terminates on its result or when the ball leaves play; every
+scenario truncates after `max_cycles` steps (default 400 = 20 s). See `msl_env.scenarios` (the
+start distributions) and `msl_env.events`.
 
 ### Arguments
 
@@ -72,6 +79,7 @@ from msl_env.config import SoccerConfig
 from msl_env.events import EVENT_NAMES, detect
 from msl_env.layout import AGENTS, state_layout
 from msl_env.physics import SoccerWorld
+from msl_env.referee import Referee, actor_row
 from msl_env.scenarios import EpisodeSpec, check_scenario, resolve_options
 from msl_env.sensors import OmniCamera
 
@@ -177,7 +185,10 @@ class raw_env(ParallelEnv, EzPickle):
         self._live = frozenset(self.agents)
         self._live_rows = [AGENTS.index(a) for a in self.agents]
         self.num_cycles = 0
-        self._last_kicker: int | None = None
+        self._actor = actor_row(self.episode.present)
+        self._referee = Referee(
+            self.episode.scenario, self._actor, float(self.episode.ball[1]), self.config
+        )
         self._events = {name: False for name in EVENT_NAMES}
         self._read_world()
         observations = self._observe()
@@ -198,17 +209,14 @@ class raw_env(ParallelEnv, EzPickle):
         for i in self._live_rows:
             if commands[i][3] > 0.0 and world.kick(i, commands[i][3]):
                 kicked_by.append(i)
-                self._last_kicker = i
         world.set_commands(commands)
         world.step()
         self.num_cycles += 1
         self._read_world()
-        shared = detect(self._robots, world.present, self._ball, kicked_by, self.config)
-        success = self._success(shared)
-        over = success or (
-            self.episode.scenario != "free"
-            and (shared["ball_out"] or shared["goal"] or shared["own_goal"])
+        shared = detect(
+            self._robots, world.present, self._ball, kicked_by, self.config, self._actor
         )
+        success, over = self._referee.judge(shared, kicked_by, float(self._ball[1]))
         truncated = self.num_cycles >= self.config.max_cycles
         reward = 1.0 if success else 0.0
         observations = self._observe()
@@ -279,14 +287,6 @@ class raw_env(ParallelEnv, EzPickle):
                 )
             commands[AGENTS.index(agent)] = np.clip(action, -1.0, 1.0)
         return commands
-
-    def _success(self, shared: dict[str, bool]) -> bool:
-        if self.episode.scenario == "pass":
-            receiver = AGENTS.index("receiver")
-            return shared["ball_received"] and self._last_kicker not in (None, receiver)
-        if self.episode.scenario == "shoot":
-            return shared["goal"]
-        return False
 
     # ----------------------------------------------------------------------------- observations
     def _read_world(self) -> None:
