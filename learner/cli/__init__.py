@@ -9,6 +9,7 @@ Sub-commands (``msl-learn COMMAND --help`` for each):
 ``render-demo``    render one recorded episode to a GIF
 ``plot-demo``      the sensor values of one recorded episode (paper Fig. 3(b))
 ``discover``       attention, segmentation and module discovery on a recorded data set
+``score``          discovery's recall and precision against the demonstrators' sub-goals
 ``train-module``   train one module spec into a repertoire
 ``show``           list the modules of a repertoire
 ``render-module``  record a trained module acting (paper Figs. 5-6)
@@ -34,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render-demo": ("learner.cli.render_demo", "render one recorded episode to a GIF"),
     "plot-demo": ("learner.cli.plot_demo", "plot one recorded episode's sensor values"),
     "discover": ("learner.cli.discover", "discover modules in a recorded data set"),
+    "score": ("learner.cli.score", "score discovery against the demonstrators' sub-goals"),
     "train-module": ("learner.cli.train_module", "train one module spec into a repertoire"),
     "show": ("learner.cli.show", "list the modules of a repertoire"),
     "render-module": ("learner.cli.render_module", "record a trained module acting"),

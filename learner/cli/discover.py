@@ -1,6 +1,7 @@
 """``msl-learn discover DEMOS.npz --out DIR``: attention, segmentation and discovery on a
 recorded data set, with an empty repertoire or a given one (``--repertoire``). Writes the module
-specs and the inferred result as JSON, the per-episode online decisions, and the paper's
+specs and the inferred result as JSON, the per-episode online decisions, the discovery score
+against the demonstrators' declared sub-goals (when they declared any), and the paper's
 Fig. 4(a)/7(a) (attention over an episode) and Fig. 4(b)/7(b) (information) as PNG."""
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from demonstrators import DemonstrationSet
 from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
 from learner.discovery.outcome import infer_result
+from learner.discovery.scoring import score_discovery
 from learner.discovery.segmentation import score_set
 from learner.discovery.watching import discovery_summary, stable_since, watch
 from learner.loop.config import RunConfig
@@ -47,13 +49,18 @@ def main(args: argparse.Namespace) -> int:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())
     if result is not None:
         atomic_write_text(out / "result.json", result.to_json())
+    reused = [m.spec for m in existing]
+    score = score_discovery(found.specs, dataset, reused=reused)
     report = {
+        "demos": str(Path(args.demos).resolve()),
+        "reused": [spec.to_dict() for spec in reused],
         "rounds": discovery_summary(found),
         "online": decisions,
         "stable_since_episode": stable_since(decisions),
         "nothing_new_because": found.reason,
         "segmentation": score_set(dataset, traces, existing, config.watch),
         "candidates": list(config.discovery.variables),
+        "score": None if score is None else score.to_dict(),
     }
     atomic_write_text(out / "discovery.json", json.dumps(report, indent=2, default=float))
     _figures(dataset, traces[args.episode], args.episode, found, existing, config, out)
@@ -69,6 +76,8 @@ def main(args: argparse.Namespace) -> int:
     if result is None:
         print("no result inferred: the final states share nothing the rest of the episodes lack")
     print(f"remarkable share: {np.round([r.remarkable_share for r in found.rounds], 4).tolist()}")
+    if score is not None:
+        print(f"against the declared sub-goals: {score.summary()}")
     return 0
 
 

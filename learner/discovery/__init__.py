@@ -4,7 +4,9 @@
 =================  ============================================================================
 `binning`          fixed bins of every variable; the candidate state spaces
 `information`      mutual information with a surrogate chance level
-`histograms`       H1, H2 and the surrogates' H2 of every space, summed episode by episode
+`arrivals`         where the demonstrator has just arrived in each space, episode by episode
+`goal_search`      the goal region most demonstrations arrive in, wherever it lies
+`space_scores`   a space's information on its goal region, chance-corrected
 `config`           the discovery parameters and default candidate variables
 `selection`        space and goal selection, online (`OnlineDiscovery`) or over a set
 `goals`            a chosen space's goal region and roles, as a `ModuleSpec`

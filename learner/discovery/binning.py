@@ -1,8 +1,9 @@
 """Fixed bins of every feature and the candidate state spaces built from them.
 
-Bins are fixed in advance (not fitted to the data) so the histograms H1 and H2 can be updated
-while the observer watches (`learner.discovery.histograms`, episode by episode), and so the same
-state falls in the same bin in every demonstration:
+Bins are fixed in advance (not fitted to the data) so an episode's bins are final when it ends
+(the ``entry`` arrival test, `learner.discovery.arrivals`), and so the same state falls in the
+same bin in every demonstration; the same widths set the resolution at which goals are compared
+(`learner.discovery.goal_search.resolution`):
 
 - angles: 16 sectors of 22.5 degrees, one centred on 0 (``ball and receiver line up`` is a bin);
 - distances: doubling widths from 0.1 m (``[<0.1, 0.1-0.2, 0.2-0.4, ..., 3.2-6.4, >6.4]``), fine
@@ -22,7 +23,6 @@ from functools import cached_property
 import numpy as np
 
 from learner.observe.features import FEATURES, KIND, feature_index
-from msl_env import wrap_angle
 
 ANGLE_BINS = 16
 EDGES: dict[str, np.ndarray] = {
@@ -48,20 +48,6 @@ def bin_indices(features: np.ndarray, names: tuple[str, ...] = FEATURES) -> np.n
             idx = idx % ANGLE_BINS  # the sector around +-pi is one bin
         out[:, m] = np.where(np.isnan(col), -1, idx)
     return out
-
-
-def bin_centre(name: str, index: int) -> float:
-    """The middle of bin `index` of feature `name` (open outer bins: their inner edge)."""
-    edges = EDGES[KIND[name]]
-    if KIND[name] == "angle":
-        lo = edges[index - 1] if index > 0 else edges[-1] - 2 * np.pi
-        hi = edges[index] if index < len(edges) else edges[0] + 2 * np.pi
-        return float(wrap_angle(0.5 * (lo + hi)))
-    if index == 0:
-        return float(edges[0] / 2)
-    if index == len(edges):
-        return float(edges[-1])
-    return float(0.5 * (edges[index - 1] + edges[index]))
 
 
 @dataclass(frozen=True)

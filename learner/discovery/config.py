@@ -18,12 +18,12 @@ class DiscoveryConfig:
 
     variables: tuple[str, ...] = CANDIDATES
     """Candidate variables (`CANDIDATES` by default)."""
-    arrival: str = "entry"
-    """When a remarkable sample counts for a candidate space: ``entry``, the demonstrator has
-    just entered the space's bin and stays (`learner.discovery.histograms.entered`), or
-    ``settle``, the space's variables have settled after one of them moved by a resolution
-    since the segment began (`learner.discovery.histograms.settling`; docs/method.md compares
-    the two)."""
+    arrival: str = "either"
+    """When a remarkable sample counts for a candidate space (`learner.discovery.arrivals`):
+    ``entry``, the demonstrator has just entered the space's bin and stays; ``settle``, the
+    space's variables have settled after one of them moved by a resolution since the segment
+    began; ``either`` (default), by either test (docs/method.md, section 6, measures the
+    three)."""
     max_size: int = 3
     """Largest candidate space (the paper's spaces have up to three variables)."""
     surrogates: int = 20
@@ -61,6 +61,11 @@ class DiscoveryConfig:
     a goal by)."""
     tolerance_quantile: float = 0.97
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
+    result_quantile: float = 0.9
+    """A behaviour's result region covers this quantile of the demonstrations' final states
+    (`learner.discovery.outcome`): less than a module's, because a demonstration may fail (a
+    missed shot ends metres from the goal) and a result stretched to cover it would reward
+    the failure too."""
     max_modules: int = 4
     """At most this many new modules per watched behaviour."""
     seed: int = 0
@@ -71,7 +76,10 @@ class DiscoveryConfig:
             feature_index(name)
         if not (0 < self.min_recurrence <= 1 and 0 <= self.smaller_within < 1):
             raise ValueError("min_recurrence must be in (0, 1] and smaller_within in [0, 1)")
-        if self.arrival not in ("entry", "settle"):
-            raise ValueError(f"arrival must be 'entry' or 'settle', got {self.arrival!r}")
+        if self.arrival not in ("entry", "settle", "either"):
+            raise ValueError(f"arrival must be 'entry', 'settle' or 'either', got {self.arrival!r}")
         if self.surrogates < 1:
             raise ValueError(f"surrogates must be >= 1, got {self.surrogates}")
+        for field in ("tolerance_quantile", "result_quantile"):
+            if not 0 < getattr(self, field) <= 1:
+                raise ValueError(f"{field} must be in (0, 1], got {getattr(self, field)}")

@@ -20,35 +20,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from learner.discovery.binning import CandidateSpaces
+from learner.discovery.arrivals import WatchedSamples
 from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import GoalRegion, centre_of, difference, resolution
-from learner.discovery.histograms import EpisodeBins, SpaceScore
+from learner.discovery.space_scores import SpaceScore
 from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import feature_index
 from learner.observe.watcher import WatchConfig
-
-
-class WatchedSamples:
-    """The watched episodes' cached arrays, concatenated: the arrivals of every space, and the
-    values a chosen space's goal is made of."""
-
-    def __init__(self, episodes: list[EpisodeBins], spaces: CandidateSpaces):
-        self.features = np.concatenate([e.features for e in episodes])
-        self.noise = np.concatenate([e.noise for e in episodes])
-        self.moved = np.concatenate([e.moved for e in episodes])
-        self.countable = np.concatenate([e.countable for e in episodes], axis=1)
-        self.episode = np.concatenate([np.full(len(e), i) for i, e in enumerate(episodes)])
-        self.n_episodes = len(episodes)
-        self._spaces = spaces
-
-    def reached(self, space: tuple[str, ...]) -> np.ndarray:
-        """(T,) the demonstrator has just arrived in `space` (`EpisodeBins.countable`)."""
-        return self.countable[self._spaces.index(space)]
-
-    def arrivals(self, space: tuple[str, ...], labels: np.ndarray) -> np.ndarray:
-        """The samples at which a label counts for `space`: labelled, and arrived there."""
-        return np.flatnonzero(labels & self.reached(space))
 
 
 def make_spec(
@@ -111,7 +89,10 @@ def _variable_goal(
     scale = value_scale(values)
     if role == "any":
         return VariableGoal(name, "any", None, None, scale)
-    return goal_region(name, role, values[at_goal], scale, config.tolerance_quantile, capped=True)
+    noise = data.noise[at_goal, col]
+    return goal_region(
+        name, role, values[at_goal], scale, config.tolerance_quantile, capped=True, noise=noise
+    )
 
 
 def _role_in_space(
@@ -205,11 +186,12 @@ def goal_region(
     scale: float,
     quantile: float,
     capped: bool = False,
+    noise: np.ndarray | None = None,
 ) -> VariableGoal:
     """The goal of one variable: centred on the finite `goal_values` (median; circular mean for
     angles), wide enough for `quantile` of them, and, when `capped`, no wider than one state
-    (the variable's resolution there, as a goal region's box is); ValueError when none is
-    finite."""
+    (the variable's resolution there, seen with the median of the goal samples' predicted
+    `noise`, as a goal region's box is); ValueError when none is finite."""
     goal_values = goal_values[np.isfinite(goal_values)]
     if goal_values.size == 0:
         raise ValueError(f"{name}: no observed value at the goal to place a region around")
@@ -217,5 +199,6 @@ def goal_region(
     err = np.abs(difference(name, goal_values, centre))
     tolerance = float(max(np.quantile(err, quantile), 1e-3))
     if capped:
-        tolerance = min(tolerance, float(resolution(name, centre)))
+        typical = np.nanmedian(noise) if noise is not None and np.isfinite(noise).any() else 0.0
+        tolerance = min(tolerance, float(resolution(name, centre, typical)))
     return VariableGoal(name, role, round(centre, 4), round(tolerance, 4), scale)

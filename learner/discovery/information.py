@@ -1,7 +1,9 @@
 """Mutual information between "attention is high here" and "the state is in bin x" (paper III-E).
 
-From the two histograms of the paper, H1 (visits per bin) and H2 (visits with high attention
-per bin), the joint distribution of X (the bin) and Y (attention above threshold) is
+Discovery uses two bins per candidate space, in its goal region and elsewhere
+(`learner.discovery.space_scores`); the estimate is the paper's for any bins. From the two
+histograms of the paper, H1 (visits per bin) and H2 (visits with high attention per bin), the
+joint distribution of X (the bin) and Y (attention above threshold) is
 ``p(x, 1) = H2 / n``, ``p(x, 0) = (H1 - H2) / n``, and
 
     I(X; Y) = sum_x sum_y p(x, y) log(p(x, y) / (p(x) p(y)))   [nats].

@@ -46,7 +46,7 @@ def infer_result(
 
     The space is chosen with the last `final_samples` samples as labels; the region of each
     chosen variable is then centred on the median of each demonstration's *last* sample and wide
-    enough for `config.tolerance_quantile` of them (a variable never seen there is left out): a
+    enough for `config.result_quantile` of them (a variable never seen there is left out): a
     result is where the demonstrations end, all of it, not only its most common bin (a shot ends
     anywhere across a 2 m goal mouth)."""
     config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
@@ -63,7 +63,7 @@ def infer_result(
         if values.size == 0:  # never seen at the very end: no region can be placed
             continue
         scale = value_scale(everywhere[:, col])
-        variables.append(goal_region(name, "reach", values, scale, config.tolerance_quantile))
+        variables.append(goal_region(name, "reach", values, scale, config.result_quantile))
     if not variables:
         return None
     return ModuleSpec(
@@ -74,7 +74,7 @@ def infer_result(
         recurrence=round(chosen.recurrence, 4),
         thresholds={
             "final_samples": final_samples,
-            "tolerance_quantile": config.tolerance_quantile,
+            "result_quantile": config.result_quantile,
         },
         episodes=len(traces),
     )

@@ -11,7 +11,9 @@ reach it. A module *belongs* to the declared sub-goal whose end states its goal 
 (again in at least `contain` of them), whether or not it has all its variables; its goal
 variables (``reach`` and ``keep``) belong when they are among that sub-goal's. Recall is the share
 of sub-goals recovered; module precision the share of modules that belong to one; variable
-precision the share of the modules' goal variables that belong.
+precision the share of the modules' goal variables that belong. Modules *reused* from an earlier
+behaviour (the approach learned from passes, watching shots) count for recall, not precision:
+they were not discovered here.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from demonstrators import DemonstrationSet
+from demonstrators import DemonstrationSet, SubGoal
+from demonstrators.subgoals import phase_end
 from learner.discovery.spec import ModuleSpec
-from learner.observe.features import true_features
+from learner.observe.features import FEATURES, true_features
 from msl_env import SoccerConfig
 
 CONTAIN = 0.8
@@ -70,6 +73,16 @@ class DiscoveryScore:
         total = sum(len(m.goal_variables) for m in self.modules)
         return sum(len(m.belonging) for m in self.modules) / total if total else 1.0
 
+    def summary(self) -> str:
+        """One line: recall, precision and which sub-goal each module recovered."""
+        found = ", ".join(
+            f"{s.phase} by {s.recovered_by or 'none'} ({s.held:.0%})" for s in self.subgoals
+        )
+        return (
+            f"recall {self.recall:.2f}, module precision {self.module_precision:.2f}, "
+            f"variable precision {self.variable_precision:.2f}: {found}"
+        )
+
     def to_dict(self) -> dict:
         return {
             "recall": self.recall,
@@ -81,21 +94,16 @@ class DiscoveryScore:
 
 
 def end_states(dataset: DemonstrationSet, phase: str, agent: str = "passer") -> np.ndarray:
-    """(E, len(FEATURES)) the true variables of `agent` at the last sample of `phase` in every
-    demonstration in which the phase ends (the label changes after it)."""
-    names = dataset.metadata["phase_names"][agent]
-    if phase not in names:
-        return np.empty((0, 0))
-    code = names.index(phase)
+    """(E, len(FEATURES)) the true variables of `agent` at the end of `phase`
+    (`demonstrators.subgoals.phase_end`) in every demonstration in which it ended."""
     config = SoccerConfig.from_dict(dataset.metadata["env_config"])
     rows = []
-    for episode in dataset.episodes():
-        labels = episode.phases[agent]
-        ends = np.flatnonzero((labels[:-1] == code) & (labels[1:] != code))
-        if ends.size:
-            rows.append(episode.states[int(ends[-1])])
+    for i, episode in enumerate(dataset.episodes()):
+        t = phase_end(dataset.phase_labels(agent, i), phase)
+        if t is not None:
+            rows.append(episode.states[t])
     if not rows:
-        return np.empty((0, 0))
+        return np.empty((0, len(FEATURES)))
     return true_features(np.stack(rows), config, subject=agent)
 
 
@@ -104,22 +112,25 @@ def score_discovery(
     dataset: DemonstrationSet,
     agent: str = "passer",
     contain: float = CONTAIN,
-    declared: list | None = None,
+    declared: list[SubGoal] | None = None,
+    reused: list[ModuleSpec] | None = None,
 ) -> DiscoveryScore | None:
-    """Recall and precision of `specs` against the sub-goals `agent`'s demonstrator declared in
-    `dataset` (or `declared`); None when it declared none (a person, a user's class)."""
+    """Recall and precision of the discovered `specs` (with the `reused` ones for recall)
+    against the sub-goals `agent`'s demonstrator declared in `dataset` (or `declared`); None
+    when it declared none (a person, a user's class)."""
     declared = dataset.subgoals(agent) if declared is None else declared
     if not declared:
         return None
+    every = [*(reused or []), *specs]
     ends = {goal.phase: end_states(dataset, goal.phase, agent) for goal in declared}
     held = {
         (spec.name, goal.phase): _held(spec, ends[goal.phase])
-        for spec in specs
+        for spec in every
         for goal in declared
     }
     subgoals = []
     for goal in declared:
-        complete = [s for s in specs if set(goal.variables) <= set(_goal_variables(s))]
+        complete = [s for s in every if set(goal.variables) <= set(_goal_variables(s))]
         best = max(complete, key=lambda s: held[s.name, goal.phase], default=None)
         share = held[best.name, goal.phase] if best is not None else 0.0
         subgoals.append(
@@ -155,3 +166,11 @@ def _belonging(spec: ModuleSpec, declared: list, held: dict, contain: float) -> 
     )
     belonging = tuple(v for v in goal_variables if v in best.variables)
     return ModuleMatch(spec.name, best.phase, goal_variables, belonging)
+
+
+def discovery_score(
+    specs: list[ModuleSpec], dataset: DemonstrationSet, reused: list[ModuleSpec] | None = None
+) -> dict | None:
+    """`score_discovery` as plain data for a report (None without declared sub-goals)."""
+    score = score_discovery(specs, dataset, reused=reused)
+    return None if score is None else score.to_dict()

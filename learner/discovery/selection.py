@@ -1,21 +1,20 @@
 """Which state space and goal explain where attention peaks (paper III-E), one module at a time.
 
 For every candidate space (all subsets of 1 to 3 candidate variables, `learner.discovery.binning`)
-the observer builds H1 (visits per bin, over every watched sample) and H2 (remarkable samples per
-bin) and scores the space by the mutual information between "remarkable" and "in bin x", corrected
-for chance (`learner.discovery.information`). The best space becomes a module whose goal is the bin
-reached in the most demonstrations (2. below). Three engineering choices make this robust; each is
+the observer finds the goal region most demonstrations arrive in at a remarkable sample
+(`learner.discovery.goal_search`) and scores the space by the information between "remarkable
+arrival" and "in that goal", corrected for chance (`learner.discovery.space_scores`). The
+best space becomes a module with that goal. Three engineering choices make this robust; each is
 documented with its measured effect in docs/method.md:
 
-1. **Achievement.** A remarkable sample counts for a space only when its bin *in that space*
-   changed within the last attention window and is still the same half a window later: the
-   demonstrator has just arrived there and stays (a state passed through is not a goal). Without
-   it, every remarkable point while the demonstrator stays at the ball (the end of the turn, the
-   kick) would also vote for "at the ball", the goal of the approach, and the turn's own goal
-   would never stand out. It is the option view of a module: a segment *reaches* its goal.
-2. **Recurrence.** The goal bin is the one reached in the most *distinct demonstrations*
-   (ties: most samples), and a module is only made when that share clears `min_recurrence`: a
-   goal is what the demonstrations have in common, not what one of them did often.
+1. **Achievement.** A remarkable sample counts for a space only where the demonstrator has just
+   arrived in it (`learner.discovery.arrivals`): a state passed through is not a goal, and
+   without the test every remarkable point while the demonstrator stays at the ball (the end of
+   the turn, the kick) would also vote for "at the ball", the goal of the approach. It is the
+   option view of a module: a segment *reaches* its goal.
+2. **Recurrence.** The goal is the region reached in the most *distinct demonstrations*, and a
+   module is only made when that share clears `min_recurrence`: a goal is what the
+   demonstrations have in common, not what one of them did often.
 3. **One module at a time, its events explained away.** After a module is made, the remarkable
    samples of the events that reached its goal (every remarkable sample within one window of one
    that reached it) stop counting, and the next space is chosen from what is left, as a learned
@@ -26,26 +25,26 @@ A smaller space wins when it scores within `smaller_within` of the best: the pap
 spaces have two or three variables and a fourth would only fit noise.
 
 **Online.** `OnlineDiscovery` takes the episodes one at a time as the observer watches them:
-each episode's counts go into every candidate space's histograms once
-(`learner.discovery.histograms`), so the observer can say after every episode whether a new module
-is warranted yet; `discover` is the same over a finished set.
+each episode's arrival masks, remarkable labels and surrogate labels are computed once, when it
+ends, so the observer can say after every episode whether a new module is warranted yet at the
+cost of the scoring (one pass over the watched samples per space); `discover` is the same over a
+finished set.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from learner.discovery.arrivals import EpisodeBins, WatchedSamples
 from learner.discovery.binning import CandidateSpaces
 from learner.discovery.config import DiscoveryConfig
-from learner.discovery.goal_search import GoalRegion, locate
-from learner.discovery.goals import WatchedSamples, make_spec
-from learner.discovery.histograms import EpisodeBins, SpaceHistograms, SpaceScore
-from learner.discovery.information import surrogate_shifts
+from learner.discovery.goal_search import GoalRegion
+from learner.discovery.goals import make_spec
+from learner.discovery.information import rotate, surrogate_shifts
+from learner.discovery.space_scores import SpaceScore, score_bins, score_goals
 from learner.discovery.spec import ModuleSpec
-from learner.observe.features import feature_index
 from learner.observe.suppression import ValueModule
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
@@ -71,33 +70,37 @@ class DiscoveryResult:
 def score_spaces(
     traces: list[EpisodeTrace], labels: list[np.ndarray], config: DiscoveryConfig
 ) -> list[SpaceScore]:
-    """Score every candidate space against the labels (one bool array per trace), each label
-    counting wherever the space is observed, without the achievement test (the result of a
-    behaviour, `learner.discovery.outcome`; modules are scored by `OnlineDiscovery`)."""
+    """Score every candidate space on its bins against the labels (one bool array per trace),
+    each label counting wherever the space is observed, without the achievement test (the
+    result of a behaviour, `learner.discovery.outcome`; modules are scored by
+    `OnlineDiscovery`)."""
     spaces = CandidateSpaces(config.variables, config.max_size)
-    histograms = SpaceHistograms(spaces, config.surrogates)
     rng = np.random.default_rng(config.seed)
-    episodes = []
-    for trace, y in zip(traces, labels, strict=True):
-        episodes.append(EpisodeBins(trace, spaces))
-        histograms.add(episodes[-1], y, surrogate_shifts(len(trace), config.surrogates, rng))
-    data = WatchedSamples(episodes, spaces)
-    return with_goals(histograms.scores(config.spread), data, np.concatenate(labels), config)
+    episodes = [EpisodeBins(trace, spaces) for trace in traces]
+    surrogates = [
+        surrogate_labels(episode, y, surrogate_shifts(len(episode), config.surrogates, rng))
+        for episode, y in zip(episodes, labels, strict=True)
+    ]
+    return score_bins(
+        WatchedSamples(episodes, spaces),
+        np.concatenate(labels),
+        np.concatenate(surrogates, axis=1),
+        config.spread,
+    )
 
 
-def with_goals(
-    scores: list[SpaceScore], data: WatchedSamples, labels: np.ndarray, config: DiscoveryConfig
-) -> list[SpaceScore]:
-    """`scores` with the goal region of every space informative enough to be chosen
-    (`learner.discovery.goal_search.locate` over the space's arrivals)."""
-    out = []
-    for score in scores:
-        if score.corrected >= config.min_information:
-            at = data.arrivals(score.space, labels)
-            values = data.features[at][:, [feature_index(n) for n in score.space]]
-            goal = locate(score.space, values, data.episode[at], data.n_episodes)
-            score = dataclasses.replace(score, goal=goal)
-        out.append(score)
+def surrogate_labels(episode: EpisodeBins, labels: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+    """(len(shifts), T) one episode's `labels` rotated over its counted samples by each shift
+    (the uncounted samples stay unlabelled): chance labels with the real ones' number, runs and
+    clustering, unrelated to the state."""
+    labels = np.asarray(labels)
+    if labels.dtype != bool or labels.shape != (len(episode),):
+        raise ValueError(
+            f"labels must be bool of shape ({len(episode)},), got {labels.dtype} "
+            f"of shape {labels.shape}"
+        )
+    out = np.zeros((len(shifts), len(episode)), dtype=bool)
+    out[:, episode.counted] = rotate(labels[episode.counted], shifts)
     return out
 
 
@@ -187,21 +190,21 @@ def _why_none(
 
 @dataclass
 class _RoundState:
-    """One round's labels and histograms, valid while the earlier rounds' choices (`key`: their
-    spaces and goal bins) stay what they were."""
+    """One round's labels and surrogate labels per episode, valid while the earlier rounds'
+    choices (`key`: their spaces and goal regions) stay what they were."""
 
     key: tuple[tuple[tuple[str, ...], GoalRegion], ...]
-    histograms: SpaceHistograms
     labels: list[np.ndarray] = field(default_factory=list)
+    surrogates: list[np.ndarray] = field(default_factory=list)
 
 
 class OnlineDiscovery:
-    """Discovery while the observer watches. `add` each episode as it ends: its bins, labels and
-    surrogate offsets are computed and counted once. `result()` gives exactly what `discover`
-    gives on the episodes so far, at the cost of the scoring plus the new episodes' counts: a
-    later round's histograms (after a module explained its events away) are kept while the
-    earlier rounds choose what they chose before, and recounted over every episode only when
-    one of those choices changes."""
+    """Discovery while the observer watches. `add` each episode as it ends: its arrival masks,
+    labels and surrogate offsets are computed once. `result()` gives exactly what `discover`
+    gives on the episodes so far, at the cost of the scoring plus the new episodes' labels: a
+    later round's labels (after a module explained its events away) are kept while the earlier
+    rounds choose what they chose before, and recomputed over every episode only when one of
+    those choices changes."""
 
     def __init__(
         self,
@@ -244,9 +247,8 @@ class OnlineDiscovery:
         while len(result.specs) < self.config.max_modules:
             state = self._round(len(result.specs), key, previous)
             labels = np.concatenate(state.labels)
-            scores = with_goals(
-                state.histograms.scores(self.config.spread), data, labels, self.config
-            )
+            surrogates = np.concatenate(state.surrogates, axis=1)
+            scores = score_goals(data, labels, surrogates, self.config.spread)
             name = f"LM{self.first_index + len(result.specs)}"
             chosen, spec = _first_valid(
                 scores, data, labels, self.watch, self.config, name, self.behavior
@@ -267,7 +269,7 @@ class OnlineDiscovery:
         if index < len(self._rounds) and self._rounds[index].key == key:
             state = self._rounds[index]
         else:
-            state = _RoundState(key, SpaceHistograms(self._spaces, self.config.surrogates))
+            state = _RoundState(key)
             del self._rounds[index:]
             self._rounds.append(state)
         for i in range(len(state.labels), len(self._episodes)):
@@ -284,7 +286,7 @@ class OnlineDiscovery:
                     self.watch.attention.window,
                 )
             state.labels.append(labels)
-            state.histograms.add(self._episodes[i], labels, self._shifts[i])
+            state.surrogates.append(surrogate_labels(self._episodes[i], labels, self._shifts[i]))
         return state
 
 

@@ -1,8 +1,8 @@
 """Watching a recorded set online, with a discovery decision after every episode.
 
 `watch` feeds each episode to the observer one sample at a time (`learner.observe.Watcher`:
-attention, suppression by the modules already learned), and after each episode adds its counts
-to the discovery histograms (`OnlineDiscovery`) and logs whether a new module is warranted yet.
+attention, suppression by the modules already learned), and after each episode adds it to the
+online discovery (`OnlineDiscovery`) and logs whether a new module is warranted yet.
 The last decision is the discovery over every watched episode.
 """
 

@@ -26,13 +26,14 @@ from tqdm import tqdm
 from demonstrators import DemonstrationSet, record
 from learner import seeds
 from learner.act.hierarchy import Hierarchy, load_hierarchy, save_hierarchy
-from learner.act.modules import evaluate, load_module, load_modules, save_module
+from learner.act.modules import BehaviorModule, evaluate, load_module, load_modules, save_module
 from learner.act.options import OptionsTask
 from learner.act.primitives import DECISION_REPEAT
 from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.training import train_module
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
+from learner.discovery.scoring import discovery_score
 from learner.discovery.segmentation import score_set
 from learner.discovery.spec import ModuleSpec
 from learner.discovery.watching import discovery_summary, stable_since, watch
@@ -163,6 +164,7 @@ class BehaviorStages:
             "result": None if result is None else result.to_dict(),
             "nothing_new_because": watched.found.reason if not specs else None,
             "segmentation": score_set(dataset, watched.traces, existing, config.watch),
+            "score": discovery_score(specs, dataset, [_spec_of(m) for m in existing]),
         }
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
         self._save_traces(watched.traces, existing)
@@ -277,3 +279,8 @@ class BehaviorStages:
         if integrated:
             steps += self.folder.hierarchy(self.behavior)["stats"]["env_steps"]
         return int(steps)
+
+
+def _spec_of(module: BehaviorModule | ModuleSpec) -> ModuleSpec:
+    """The spec of a known module (a trained one, or the spec standing in for it)."""
+    return module if isinstance(module, ModuleSpec) else module.spec

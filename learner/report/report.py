@@ -88,6 +88,27 @@ def _row(name: str, evaluation: dict) -> str:
     return f"| {name} | {ev['successes']} | {ev['episodes']} | {ev['success_rate']:.2f} |"
 
 
+def _score(score: dict | None) -> list[str]:
+    """The discovery score against the demonstrators' declared sub-goals, as a table."""
+    if not score:
+        return []
+    lines = [
+        f"Discovery against the demonstrators' declared sub-goals "
+        f"(`msl-learn score`): recall {score['recall']:.2f}, module precision "
+        f"{score['module_precision']:.2f}, variable precision "
+        f"{score['variable_precision']:.2f}.",
+        "",
+        "| declared sub-goal | variables | recovered by | true end states held |",
+        "|---|---|---|---|",
+    ]
+    for goal in score["subgoals"]:
+        lines.append(
+            f"| {goal['phase']} | {', '.join(goal['variables'])} | "
+            f"{goal['recovered_by'] or 'none'} | {goal['held']:.0%} |"
+        )
+    return [*lines, ""]
+
+
 def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -> list[str]:
     lines = [f"## {behavior}", ""]
     disc = folder.read_json_if_any("discovery", f"{behavior}.json")
@@ -111,6 +132,7 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
                 f"({seg['boundaries']} boundaries).",
                 "",
             ]
+        lines += _score(disc.get("score"))
         lines += _figures(folder, behavior, disc, threshold)
     lines += ["| learner | successes | trials | rate |", "|---|---|---|---|"]
     curves, returns = {}, {}

@@ -57,6 +57,46 @@ def test_discover_writes_specs_result_report_and_figures(discovered) -> None:
             assert image.size[0] >= 400 and image.size[1] >= 200
 
 
+def test_score_of_a_discover_folder_equals_the_score_discover_wrote(discovered, capsys) -> None:
+    """`score DIR` on the discover folder: the data set it names, the same recall and precision
+    as discovery.json's score, one printed line, score.json written."""
+    _, out = discovered
+    capsys.readouterr()
+    assert cli.main(["score", str(out)]) == 0
+    printed = capsys.readouterr().out.strip().splitlines()
+    written = json.loads((out / "score.json").read_text())["discovery"]
+    report = json.loads((out / "discovery.json").read_text())["score"]
+    assert written == report and 0 <= written["recall"] <= 1
+    assert len(printed) == 1 and printed[0].startswith(f"recall {written['recall']:.2f}")
+    assert {g["phase"] for g in written["subgoals"]} == {"approach", "turn"}
+
+
+def test_score_of_a_run_folder_scores_every_watched_behaviour(discovered, passes, tmp_path) -> None:
+    """A run folder's layout (demos/, specs/, discovery/): each watched behaviour's new modules
+    against its demonstrations; the modules it names as existing count for recall."""
+    _, out = discovered
+    run = tmp_path / "run"
+    (run / "demos").mkdir(parents=True)
+    (run / "specs").mkdir()
+    (run / "discovery").mkdir()
+    (run / "demos" / "pass.npz").write_bytes(passes.read_bytes())
+    names = [p.stem for p in sorted(out.glob("LM*.json"))]
+    for name in names:
+        (run / "specs" / f"{name}.json").write_text((out / f"{name}.json").read_text())
+    watched = {"new": names[1:], "existing": names[:1]}
+    (run / "discovery" / "pass.json").write_text(json.dumps(watched))
+    assert cli.main(["score", str(run)]) == 0
+    score = json.loads((run / "score.json").read_text())["pass"]
+    assert [m["module"] for m in score["modules"]] == names[1:]
+    whole = json.loads((out / "discovery.json").read_text())["score"]
+    assert score["recall"] == whole["recall"]  # the reused module still recovers its sub-goal
+
+
+def test_score_of_a_folder_that_is_neither_is_one_line(tmp_path, capsys) -> None:
+    assert cli.main(["score", str(tmp_path)]) == 2
+    assert "neither a run folder" in one_error_line(capsys, "score")
+
+
 def approach_spec() -> ModuleSpec:
     """Reach the ball from one observed start 1.5 m away (a render shows a real attempt)."""
     start = np.full(len(FEATURES), np.nan)

@@ -14,7 +14,6 @@ from learner.discovery.binning import (
     ANGLE_BINS,
     EDGES,
     CandidateSpaces,
-    bin_centre,
     bin_indices,
     n_bins,
 )
@@ -87,36 +86,6 @@ def test_nan_is_bin_minus_one_for_every_kind() -> None:
     assert b.dtype == np.int16
     assert b[0].tolist() == [-1] * len(FEATURES)
     assert (b[1] >= 0).all()
-
-
-@pytest.mark.parametrize("name", ["ball_angle", "ball_distance", "ball_speed"])
-def test_every_bin_centre_lies_in_its_bin(name: str) -> None:
-    """bin_centre(k) is binned as k for every bin of an angle, a distance and the speed."""
-    for k in range(n_bins(name)):
-        assert bins_of(name, [bin_centre(name, k)]).tolist() == [k]
-
-
-def test_angle_bin_centres_are_in_the_wrapped_range() -> None:
-    """Every angle bin centre is in (-pi, pi]: bin 0's centre is +pi, not -pi."""
-    centres = [bin_centre("ball_angle", k) for k in range(16)]
-    assert all(-np.pi < c <= np.pi for c in centres), centres
-
-
-def test_bin_centre_values() -> None:
-    """Angles: (k - 8) pi / 8 (bin 0: the angle pi, up to its sign); distances: the middle of
-    the bin, 0.05 m for the first and the inner edge 6.4 m for the open last bin."""
-    for k in range(16):
-        got = bin_centre("ball_angle", k)
-        assert math.remainder(got - (k - 8) * np.pi / 8, 2 * np.pi) == pytest.approx(0, abs=1e-12)
-    assert bin_centre("ball_angle", 8) == pytest.approx(0.0, abs=1e-15)
-    assert bin_centre("ball_distance", 0) == pytest.approx(0.05)
-    assert bin_centre("ball_distance", 3) == pytest.approx(0.6)
-    assert bin_centre("ball_distance", 7) == pytest.approx(6.4)
-    assert bin_centre("ball_speed", 0) == pytest.approx(0.125)
-    assert bin_centre("ball_speed", 5) == pytest.approx(4.0)
-
-
-# --- candidate spaces ------------------------------------------------------------------------
 
 
 def test_candidate_spaces_enumerate_every_subset_up_to_three() -> None:

@@ -61,6 +61,23 @@ def test_resolution_is_a_third_of_a_distance_but_never_below_half_the_first_bin(
     assert resolution("ball_angle", 2.0) == pytest.approx(np.pi / 16)
 
 
+def test_a_state_is_never_narrower_than_the_camera_can_tell_apart() -> None:
+    """At contact (0.03 m) the resolution is half the first bin (0.05 m), but seen with 0.04 m
+    of predicted noise it is two noise std (0.08 m); unknown noise (NaN) changes nothing. Ten
+    arrivals at the ball spread by that noise: the box with their noise holds all ten, the
+    box without it fewer."""
+    assert resolution("ball_distance", 0.03) == pytest.approx(0.05)
+    assert resolution("ball_distance", 0.03, 0.04) == pytest.approx(0.08)
+    assert resolution("ball_distance", 0.03, np.nan) == pytest.approx(0.05)
+    assert resolution("ball_distance", 3.0, 0.04) == pytest.approx(1.0)  # a third wins
+    values = np.array([0.03, -0.03, 0.09, 0.0, 0.07, -0.04, 0.05, 0.1, 0.02, -0.02])[:, None]
+    episodes = np.arange(10)
+    noisy = locate(("ball_distance",), values, episodes, 10, np.full_like(values, 0.04))
+    plain = locate(("ball_distance",), values, episodes, 10)
+    assert noisy.episodes == 10 and plain.episodes < 10
+    assert noisy.half_width[0] == pytest.approx(0.08)
+
+
 def test_no_arrival_is_no_goal() -> None:
     assert locate(("ball_distance",), np.empty((0, 1)), np.empty(0, int), 5) is None
     region = GoalRegion(("ball_distance",), (0.05,), (0.05,), 1.0, 3)

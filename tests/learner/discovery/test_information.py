@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 
 from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import GoalRegion
-from learner.discovery.histograms import SpaceScore
 from learner.discovery.information import (
     corrected_information,
     rotate,
@@ -23,6 +22,7 @@ from learner.discovery.information import (
     surrogate_shifts,
 )
 from learner.discovery.selection import choose
+from learner.discovery.space_scores import SpaceScore
 from tests.learner.discovery.reference_counts import (
     circular_surrogates,
     histograms,

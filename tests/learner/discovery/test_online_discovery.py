@@ -8,9 +8,11 @@ import pytest
 
 from demonstrators import record
 from learner.discovery import CANDIDATES, DiscoveryConfig, OnlineDiscovery, discover
+from learner.discovery.arrivals import EpisodeBins
 from learner.discovery.binning import CandidateSpaces
-from learner.discovery.histograms import EpisodeBins
+from learner.discovery.goal_search import locate
 from learner.observe.feature_noise import CameraNoise
+from learner.observe.features import feature_index
 from learner.observe.watcher import WatchConfig, watch_set
 from tests.learner.discovery.reference_counts import (
     circular_surrogates,
@@ -31,9 +33,8 @@ def traces():
 def test_each_online_decision_equals_discovery_on_the_episodes_so_far(traces) -> None:
     """12 passes added one at a time: after each, every round (scores, choice, spec, remarkable
     share) equals `discover` on the same prefix run from scratch. Over the sequence the first
-    round's choice changes (measured: 3 different spaces) and so does the number of modules (2
-    after 1-2 episodes, 1 from the 3rd to the 8th, 2 from the 9th), so kept and recounted later
-    rounds are both exercised (a variant that never recounts differs at 10 of 12 decisions)."""
+    round's choice changes (measured: 5 different spaces) and so does the number of modules
+    (measured: 2 to 4), so kept and recomputed later rounds are both exercised."""
     online = OnlineDiscovery(WATCH, DISCOVERY, [], "pass")
     first_choices, counts = [], []
     for n, trace in enumerate(traces, start=1):
@@ -49,16 +50,17 @@ def test_each_online_decision_equals_discovery_on_the_episodes_so_far(traces) ->
         counts.append(len(got.specs))
     assert len(online) == 12
     assert len(set(first_choices)) >= 2
-    assert counts[-1] == 2 and min(counts) < 2
+    assert len(set(counts)) >= 2
 
 
 def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
-    """Round 1 over the 12 passes: every space's raw, chance and corrected information equals a
-    direct computation space by space over the concatenated counted samples (those in which the
-    demonstrator acts: one bincount per space and labelling, the entropy formula, surrogates
-    rolled per episode), to 1e-12 nats; every space informative enough to be chosen has its
-    goal searched (`learner.discovery.goal_search`, tested there); spaces without a counted
-    label are left out, the rest sorted best first."""
+    """Round 1 over the 12 passes: every space's goal, raw, chance and corrected information
+    equals a direct computation space by space over the concatenated counted samples (those in
+    which the demonstrator acts): the goal located from the labelled arrivals
+    (`learner.discovery.goal_search.locate`, tested there), the 2-bin table "in the goal or
+    not" x "labelled arrival" by one bincount, the entropy formula, surrogates rolled per
+    episode, to 1e-12 nats; spaces without a labelled arrival are left out, the rest sorted
+    best first."""
     online = OnlineDiscovery(WATCH, DISCOVERY)
     for trace in traces:
         online.add(trace)
@@ -72,26 +74,28 @@ def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
     starts = np.concatenate([[0], np.cumsum([e.counted.sum() for e in episodes])])
     rng = np.random.default_rng(DISCOVERY.seed)
     shifted = circular_surrogates(labels, starts, DISCOVERY.surrogates, rng)
+    features = np.concatenate([e.features[e.counted] for e in episodes])
+    noise = np.concatenate([e.noise[e.counted] for e in episodes])
+    episode = np.concatenate([np.full(e.counted.sum(), i) for i, e in enumerate(episodes)])
     for s, space in enumerate(spaces.spaces):
-        joint = np.concatenate([e.joint[s][e.counted] for e in episodes])
+        observed = np.concatenate([e.observed[s][e.counted] for e in episodes])
         countable = np.concatenate([e.countable[s][e.counted] for e in episodes])
         y = labels & countable
         if not y.any():
             assert space not in got
             continue
-        size = spaces.size(space)
-        h1, h2 = histograms(joint, y, size)
+        cols = [feature_index(n) for n in space]
+        goal = locate(space, features[y][:, cols], episode[y], len(traces), noise[y][:, cols])
+        joint = np.where(observed, np.where(goal.contains(features), 0, 1), -1)
+        h1, h2 = histograms(joint, y, 2)
         raw = mi_by_entropies(h1, h2)
-        chance = [mi_by_entropies(h1, histograms(joint, r & countable, size)[1]) for r in shifted]
+        chance = [mi_by_entropies(h1, histograms(joint, r & countable, 2)[1]) for r in shifted]
         baseline = np.mean(chance) + DISCOVERY.spread * np.std(chance)
         score = got[space]
+        assert score.goal == goal
         assert score.raw == pytest.approx(raw, abs=1e-12)
         assert score.chance == pytest.approx(baseline, abs=1e-12)
         assert score.corrected == pytest.approx(raw - baseline, abs=1e-12)
-        informative = score.corrected >= DISCOVERY.min_information
-        assert (score.goal is not None) == informative
-        if informative:
-            assert 0 < score.recurrence <= 1 and score.goal.space == space
     assert [s.corrected for s in scores] == sorted((s.corrected for s in scores), reverse=True)
     assert len(scores) > 100 and scores[0].corrected > 0.01
 

@@ -1,6 +1,6 @@
-"""Tests of the per-episode accumulation of every candidate space's histograms
-(`learner.discovery.histograms`): the sums over episodes equal one count over all of them, the
-achievement test, and bad labels."""
+"""Tests of where a label counts for a candidate space (`learner.discovery.arrivals`): the entry
+and settle tests of an arrival, the samples counted while the demonstrator acts, the surrogate
+labels rotated over them, and bad labels."""
 
 from __future__ import annotations
 
@@ -9,13 +9,12 @@ import itertools
 import numpy as np
 import pytest
 
+from learner.discovery.arrivals import EpisodeBins, WatchedSamples, entered, settling
 from learner.discovery.binning import CandidateSpaces
-from learner.discovery.histograms import EpisodeBins, SpaceHistograms, entered, settling
-from learner.discovery.information import surrogate_shifts
+from learner.discovery.selection import surrogate_labels
 from learner.observe.attention import AttentionConfig
 from learner.observe.features import ANGULAR, FEATURES
 from learner.observe.watcher import EpisodeTrace, WatchConfig
-from tests.learner.discovery.reference_counts import circular_surrogates, histograms
 
 SPACES = CandidateSpaces(("ball_distance", "ball_angle", "goal_angle", "receiver_distance"), 3)
 WINDOW = 6
@@ -49,43 +48,29 @@ def episodes():
     return traces, labels
 
 
-def test_histograms_summed_over_episodes_equal_one_count_over_all(episodes) -> None:
-    """H1, H2 and every surrogate's H2 of all 14 spaces, added one episode at a time, equal one
-    bincount over the concatenated samples, with surrogates rolled per episode
-    (`reference_counts`, the same generator), exactly; the counts are not trivially empty."""
-    traces, labels = episodes
-    surrogates = 5
-    acc = SpaceHistograms(SPACES, surrogates)
-    rng = np.random.default_rng(3)
-    bins = [EpisodeBins(t, SPACES, WATCH) for t in traces]
-    assert all(e.counted.all() for e in bins)  # the demonstrators act throughout
-    for episode, y in zip(bins, labels, strict=True):
-        acc.add(episode, y, surrogate_shifts(len(episode), surrogates, rng))
-    starts = np.concatenate([[0], np.cumsum([len(t) for t in traces])])
-    all_labels = np.concatenate(labels)
-    shifted = circular_surrogates(all_labels, starts, surrogates, np.random.default_rng(3))
-    assert len(SPACES.spaces) == 4 + 6 + 4
-    for s, space in enumerate(SPACES.spaces):
-        a, b = acc.offsets[s], acc.offsets[s + 1]
-        size = SPACES.size(space)
-        joint = np.concatenate([e.joint[s] for e in bins])
-        countable = np.concatenate([e.countable[s] for e in bins])
-        h1, h2 = histograms(joint, all_labels & countable, size)
-        assert np.array_equal(acc.h1[a:b], h1)
-        assert np.array_equal(acc.h2[a:b], h2)
-        for k in range(surrogates):
-            assert np.array_equal(
-                acc.chance_h2[k, a:b], histograms(joint, shifted[k] & countable, size)[1]
-            )
-    assert acc.h2.sum() > 20 and acc.chance_h2.sum() > 100
-    assert acc.episodes == len(traces)
+def test_surrogates_rotate_each_episode_over_its_counted_samples_only() -> None:
+    """An episode whose demonstrator stands still for its last 40 of 100 samples: its
+    surrogate labels keep the number of labels and their runs (a roll of the counted samples,
+    as `np.roll` of them), and none falls on an uncounted sample."""
+    trace = random_trace(np.random.default_rng(5), 100, still=40)
+    episode = EpisodeBins(trace, SPACES, WATCH)
+    counted = episode.counted
+    labels = np.zeros(100, bool)
+    labels[[3, 4, 5, 30, 50]] = True
+    shifts = np.array([0, 7, 31])
+    got = surrogate_labels(episode, labels, shifts)
+    assert got.shape == (3, 100) and not got[:, ~counted].any()
+    for row, shift in zip(got, shifts, strict=True):
+        assert np.array_equal(row[counted], np.roll(labels[counted], shift))
+        assert row.sum() == labels.sum()
 
 
 def test_a_bin_counts_as_entered_only_when_the_demonstrator_arrives_and_stays() -> None:
     """Window 4 (half window 2): the arrival in bin 1 counts at the samples that differ from 4
     samples earlier and are still the bin 2 samples later; passing through bin 2 does not, nor
-    an unobserved sample, nor bin 3 at 14 (2 samples later is unobserved); a (rows, T) array is
-    the same row by row."""
+    an unobserved sample, nor bin 3 at 14 (2 samples later is unobserved); an entry one sample
+    before the episode ends counts (it stays to the end), the last sample never does; a
+    (rows, T) array is the same row by row."""
     joint = np.array([0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 2, 3, 3, 3, 3, -1, 3, 3])
     got = entered(joint, 4)
     assert np.flatnonzero(got).tolist() == [5, 6, 7, 8, 12, 13, 15]
@@ -93,35 +78,41 @@ def test_a_bin_counts_as_entered_only_when_the_demonstrator_arrives_and_stays() 
     stacked = entered(np.stack([joint, joint[::-1]]), 4)
     assert np.array_equal(stacked[0], got)
     assert np.array_equal(stacked[1], entered(joint[::-1], 4))
-    assert not entered(joint[:5], 4).any()  # shorter than window + half window
+    assert not entered(joint[:5], 4).any()  # nothing after the window to tell
+    assert np.flatnonzero(entered(np.array([0] * 8 + [1, 1]), 4)).tolist() == [8]
 
 
 def test_without_achievement_a_label_counts_wherever_the_space_is_observed(episodes) -> None:
-    traces, _ = episodes
+    """Without a `WatchConfig` a label counts at every observed sample; with one, only at
+    arrivals, and `either` counts the union of the `entry` and the `settle` arrivals."""
+    traces, labels = episodes
     plain = EpisodeBins(traces[0], SPACES)
-    strict = EpisodeBins(traces[0], SPACES, WATCH)
     assert np.array_equal(plain.countable, plain.joint >= 0)
-    assert (
-        strict.countable <= plain.countable
-    ).all() and strict.countable.sum() < plain.countable.sum()
+    assert np.array_equal(plain.observed, plain.joint >= 0)
+    arrivals = {
+        test: EpisodeBins(traces[0], SPACES, WATCH, labels[0], test).countable
+        for test in ("entry", "settle", "either")
+    }
+    assert np.array_equal(arrivals["either"], arrivals["entry"] | arrivals["settle"])
+    assert (arrivals["either"] <= plain.countable).all()
+    assert 0 < arrivals["either"].sum() < plain.countable.sum()
+    assert (arrivals["entry"] != arrivals["settle"]).any()
 
 
 def test_labels_of_the_wrong_length_or_type_and_empty_episodes_are_refused(episodes) -> None:
     """Labels of another episode's length, 0/1 integers (they would index, not mask) and an
     episode without samples each fail with a message naming the value."""
     traces, labels = episodes
-    acc = SpaceHistograms(SPACES, 2)
     episode = EpisodeBins(traces[0], SPACES, WATCH)
     shifts = np.zeros(2, dtype=int)
     with pytest.raises(ValueError, match=r"bool of shape \(60,\), got bool of shape \(120,\)"):
-        acc.add(episode, labels[1], shifts)
+        surrogate_labels(episode, labels[1], shifts)
     with pytest.raises(ValueError, match=r"got int64 of shape \(60,\)"):
-        acc.add(episode, labels[0].astype(np.int64), shifts)
+        surrogate_labels(episode, labels[0].astype(np.int64), shifts)
     empty = random_trace(np.random.default_rng(0), 10)
     empty.features = empty.features[:0]
     with pytest.raises(ValueError, match="at least one sample, got an empty one"):
         EpisodeBins(empty, SPACES, WATCH)
-    assert acc.episodes == 0
 
 
 def test_joints_of_all_spaces_equal_the_mixed_radix_number_per_space(episodes) -> None:
@@ -145,26 +136,30 @@ def test_joints_of_all_spaces_equal_the_mixed_radix_number_per_space(episodes) -
     assert (joints == -1).any() and (joints > 0).any()
 
 
-def test_only_the_samples_in_which_the_demonstrator_acts_are_counted() -> None:
+def test_only_the_samples_in_which_the_demonstrator_acts_are_counted(episodes) -> None:
     """An episode whose demonstrator stands still for its last 40 of 100 samples: those samples
-    (beyond the acting mask's dilation of one motion window) add nothing to H1, wherever they
-    lie; the counted ones add one visit each to every space."""
+    (beyond the acting mask's dilation of one motion window) are not counted; the watched
+    samples concatenate every episode's masks in order."""
     trace = random_trace(np.random.default_rng(5), 100, still=40)
     episode = EpisodeBins(trace, SPACES, WATCH)
     counted = episode.counted
     assert counted[:60].all() and not counted[60 + WATCH.motion.window + 1 :].any()
-    acc = SpaceHistograms(SPACES, 2)
-    acc.add(episode, np.zeros(100, bool), np.zeros(2, dtype=int))
-    for s in range(len(SPACES.spaces)):
-        observed = episode.joint[s][counted] >= 0
-        assert acc.h1[acc.offsets[s] : acc.offsets[s + 1]].sum() == observed.sum()
+    other = EpisodeBins(episodes[0][0], SPACES, WATCH)
+    data = WatchedSamples([episode, other], SPACES)
+    assert np.array_equal(data.counted, np.concatenate([counted, other.counted]))
+    assert np.array_equal(data.countable, np.concatenate([episode.countable, other.countable], 1))
+    assert data.episode.tolist() == [0] * 100 + [1] * len(other)
+    space = SPACES.spaces[5]
+    assert np.array_equal(data.reached(space), data.countable[5])
 
 
 def test_settling_flags_a_variable_that_moved_a_resolution_and_then_holds() -> None:
     """One distance walks from 3 m to 1.5 m over 30 samples, then holds (noise-free): it has
     moved by more than its resolution (0.5 m at 1.5 m) since the episode began and settles
-    for half a window from the end of the walk; before the walk it neither moved nor settled
-    for a state it would hold (it changes within half a window)."""
+    for half a window from the end of the walk, and up to the episode's end (a demonstration
+    may end as its goal is reached) but for its last sample, which has nothing after it; before
+    the walk it neither moved nor settled for a state it would hold (it changes within half a
+    window)."""
     length = 60
     features = np.full((length, len(FEATURES)), 1.0)
     col = FEATURES.index("receiver_distance")
@@ -174,6 +169,5 @@ def test_settling_flags_a_variable_that_moved_a_resolution_and_then_holds() -> N
                          zeros, np.ones(length, bool), zeros.astype(bool))  # fmt: skip
     moved, settled = settling(trace, WINDOW, 0, zeros.astype(bool))
     assert not moved[:5, col].any() and moved[40:50, col].all()
-    half = WINDOW // 2
-    assert settled[35 : length - half, col].all() and not settled[5:25, col].any()
-    assert not settled[length - half :, col].any()  # too late to see the state held
+    assert settled[35 : length - 1, col].all() and not settled[5:25, col].any()
+    assert not settled[length - 1, col]

@@ -1,0 +1,143 @@
+"""How much a candidate space explains the labels: on its goal region, or on the paper's bins.
+
+The paper (III-E) scores a space by the mutual information between "attention is high" and "in
+bin x" over fixed bins (H1, H2). A goal at a bin's edge splits in two, and one deep inside a wide
+bin (a stand-off 2 m from a teammate, in a bin 1.6-3.2 m wide) is entered long before the
+arrival, so the bins' information misses exactly the goals away from contact. Modules are
+therefore scored on *their goal* (`score_goals`): the box most demonstrations arrive in
+(`learner.discovery.goal_search.locate`, from the labelled arrivals), and the information
+between "labelled arrival" (Y) and "inside the box" (X, two bins), over the samples in which the
+demonstrator acts and the space is observed: the paper's H1 and H2 with two bins per space.
+
+A behaviour's result (`learner.discovery.outcome`) is scored on the paper's bins
+(`score_bins`): its labels are the demonstrations' last samples, not arrivals, and a box a third
+of the value wide would favour a wide box far away that the ball rolls through on its way (the
+ball 4-9 m ahead of the shooter) over the narrow result it rolls into (the goal mouth); the
+result's region itself is then fitted to the final states. Docs/method.md, section 6, measures
+both.
+
+Both are chance-corrected alike (`learner.discovery.information.corrected_information`): the
+surrogates' labels, every episode's rotated over its counted samples, scored on the same
+partition. All spaces are scored together, with one matrix product or bincount per labelling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from learner.discovery.arrivals import WatchedSamples
+from learner.discovery.goal_search import GoalRegion, locate
+from learner.discovery.information import corrected_information
+from learner.observe.features import feature_index
+
+
+@dataclass(frozen=True)
+class SpaceScore:
+    """A candidate space's goal region and its corrected, raw and chance information."""
+
+    space: tuple[str, ...]
+    corrected: float
+    raw: float
+    chance: float
+    goal: GoalRegion
+
+    @property
+    def recurrence(self) -> float:
+        """Share of the demonstrations that arrived in the goal."""
+        return self.goal.recurrence
+
+
+def score_goals(
+    data: WatchedSamples, labels: np.ndarray, surrogates: np.ndarray, spread: float
+) -> list[SpaceScore]:
+    """Every candidate space of `data` with a labelled arrival, best corrected information
+    first; `labels` (N,) and every row of `surrogates` (R, N) are bool over `data`'s samples."""
+    labels = labels & data.counted
+    surrogates = surrogates & data.counted
+    found, inside = [], []
+    for s, space in enumerate(data.spaces.spaces):
+        at = data.arrivals(space, labels)
+        if at.size == 0:
+            continue
+        cols = [feature_index(name) for name in space]
+        goal = locate(
+            space,
+            data.features[at][:, cols],
+            data.episode[at],
+            data.n_episodes,
+            data.noise[at][:, cols],
+        )
+        found.append((s, goal))
+        inside.append(goal.contains(data.features))
+    if not found:
+        return []
+    rows = np.array([s for s, _ in found])
+    seen = data.observed[rows] & data.counted
+    inside = np.stack(inside) & seen  # (F, N)
+    outside = seen & ~inside
+    counts = np.stack([inside.sum(axis=1), outside.sum(axis=1)], axis=1).ravel()
+    arrived = data.countable[rows]
+    hits = np.stack(
+        [(inside & arrived & labels).sum(axis=1), (outside & arrived & labels).sum(axis=1)], axis=1
+    ).ravel()
+    chance = np.stack(
+        [_counts(surrogates, inside & arrived), _counts(surrogates, outside & arrived)], axis=2
+    ).reshape(len(surrogates), -1)
+    offsets = np.arange(0, 2 * len(found) + 1, 2)
+    corrected, raw, baseline = corrected_information(counts, hits, chance, offsets, spread)
+    scores = [
+        SpaceScore(
+            data.spaces.spaces[s], float(corrected[k]), float(raw[k]), float(baseline[k]), goal
+        )
+        for k, (s, goal) in enumerate(found)
+    ]
+    scores.sort(key=lambda score: -score.corrected)
+    return scores
+
+
+def score_bins(
+    data: WatchedSamples, labels: np.ndarray, surrogates: np.ndarray, spread: float
+) -> list[SpaceScore]:
+    """Every candidate space of `data` with a labelled arrival, scored on its fixed bins (the
+    paper's H1 and H2), best first; the goal is the region most labelled arrivals share, as
+    in `score_goals`."""
+    labels = labels & data.counted
+    surrogates = surrogates & data.counted
+    spaces = data.spaces
+    sizes = [spaces.size(space) for space in spaces.spaces]
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    seen = data.observed & data.counted
+    flat = (data.joint + offsets[:-1, None])[seen]
+    arrived = data.countable[seen]
+    h1 = np.bincount(flat, minlength=offsets[-1])
+    rows = np.nonzero(seen)[1]
+    h2 = np.bincount(flat[arrived & labels[rows]], minlength=offsets[-1])
+    chance = np.stack(
+        [np.bincount(flat[arrived & r[rows]], minlength=offsets[-1]) for r in surrogates]
+    )
+    corrected, raw, baseline = corrected_information(h1, h2, chance, offsets, spread)
+    scores = []
+    for s, space in enumerate(spaces.spaces):
+        at = data.arrivals(space, labels)
+        if at.size == 0:
+            continue
+        cols = [feature_index(name) for name in space]
+        goal = locate(
+            space,
+            data.features[at][:, cols],
+            data.episode[at],
+            data.n_episodes,
+            data.noise[at][:, cols],
+        )
+        scores.append(
+            SpaceScore(space, float(corrected[s]), float(raw[s]), float(baseline[s]), goal)
+        )
+    scores.sort(key=lambda score: -score.corrected)
+    return scores
+
+
+def _counts(labels: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """(R, F) labelled samples of every labelling (R, N) inside every mask (F, N)."""
+    return (labels.astype(np.float32) @ masks.T.astype(np.float32)).round().astype(np.int64)
