@@ -97,10 +97,13 @@ class FieldRenderer:
         time_s: float = 0.0,
         title: str = "",
         labels: Mapping[str, str] | None = None,
+        note: str = "",
     ) -> np.ndarray:
         """Draw one world state; returns the frame as an (H, W, 3) uint8 array.
 
-        `labels` adds a text line per agent (for example the phase a demonstrator is in)."""
+        `labels` adds a text line per agent (for example the phase a demonstrator is in); `note`
+        (lines separated by newlines) is written along the bottom edge on a dark band (for
+        example the keys of a person at the keyboard)."""
         pg, s = self._pg, self.surface
         self._draw_field()
         named = self._layout.decode(np.asarray(state, dtype=float))
@@ -131,12 +134,22 @@ class FieldRenderer:
             active = [k for k, v in (events or {}).items() if v]
             line = f"{title}  t={time_s:5.2f}s  {' '.join(active)}"
             s.blit(self.font.render(line, True, (255, 255, 255)), (8, 6))
+        if note:
+            self._draw_note(note.splitlines())
         if self.human:
             self.screen.blit(s, (0, 0))
             pg.event.pump()
             pg.display.flip()
             self.clock.tick(self.config.control_hz)
         return np.transpose(pg.surfarray.array3d(s), (1, 0, 2)).copy()
+
+    def _draw_note(self, lines: list[str]) -> None:
+        height = self.font.get_linesize()
+        top = self.size[1] - height * len(lines) - 6
+        self._pg.draw.rect(self.surface, (15, 40, 20), (0, top - 3, self.size[0], self.size[1]))
+        for k, line in enumerate(lines):
+            text = self.font.render(line, True, (255, 255, 255))
+            self.surface.blit(text, (8, top + k * height))
 
     def close(self) -> None:
         if self.human:

@@ -53,6 +53,12 @@ another robot; `shoot`: +1 when the ball enters the opponent goal; `free`: alway
 `config` is a `msl_env.SoccerConfig` (or its dict form) with every physical parameter; `noise`
 (default: the config's) switches the sensor noise; `reset(seed, options)` takes the options
 documented in `msl_env.scenarios` (scenario, fixed poses, ball, absent robots).
+
+### Rendering
+
+`render_mode="rgb_array"` returns frames, `"human"` opens a pygame window (rendered at every
+reset and step, paced at the control rate). `env.render_note` (a string, newlines allowed) is
+written along the bottom of every frame, the keys of a person driving a robot for example.
 """
 
 from __future__ import annotations
@@ -128,6 +134,7 @@ class raw_env(ParallelEnv, EzPickle):
         self._seed_rng = np.random.default_rng()
         self._world: SoccerWorld | None = None
         self._renderer = None
+        self.render_note = ""
         self.episode: EpisodeSpec | None = None
 
     # ------------------------------------------------------------------------------------ spaces
@@ -331,6 +338,7 @@ class raw_env(ParallelEnv, EzPickle):
             self._events,
             self.num_cycles / self.config.control_hz,
             self.episode.scenario,
+            note=self.render_note,
         )
         return frame if self.render_mode == "rgb_array" else None
 

@@ -6,6 +6,7 @@ Sub-commands (``msl-learn COMMAND --help`` for each):
 ``run``            the whole online learning loop: watch, discover, train, integrate, report
 ``env``            a short demo episode of the environment (optionally saved as a GIF)
 ``observe``        record demonstrations to a ``.npz`` data set
+``teach``          a person drives the passer with the keyboard; recorded like ``observe``
 ``render-demo``    render one recorded episode to a GIF
 ``plot-demo``      the sensor values of one recorded episode (paper Fig. 3(b))
 ``discover``       attention, segmentation and module discovery on a recorded data set
@@ -31,6 +32,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("learner.cli.run", "run the whole online learning loop into a run folder"),
     "env": ("learner.cli.env", "play a short demo episode of the environment"),
     "observe": ("learner.cli.observe", "record demonstrations to a .npz data set"),
+    "teach": ("learner.cli.teach", "drive the passer with the keyboard, recorded as a data set"),
     "render-demo": ("learner.cli.render_demo", "render one recorded episode to a GIF"),
     "plot-demo": ("learner.cli.plot_demo", "plot one recorded episode's sensor values"),
     "discover": ("learner.cli.discover", "discover modules in a recorded data set"),

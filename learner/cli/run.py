@@ -34,6 +34,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int, help="demonstrations per behaviour (default 41)")
     parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
     parser.add_argument("--demonstrator", help="a registered policy or module:Class to watch")
+    parser.add_argument(
+        "--demos",
+        metavar="DIR_OR_FILES",
+        help="watch these instead of recording: a folder of <behavior>.npz, or a.npz,b.npz",
+    )
     parser.add_argument("--eval-trials", type=int, help="seeded attempts per evaluation")
     parser.add_argument("--no-media", action="store_true", help="skip the GIFs")
     parser.add_argument(
@@ -86,6 +91,7 @@ def build_config(args: argparse.Namespace) -> RunConfig:
         "episodes": args.episodes,
         "seed": args.seed,
         "demonstrator": args.demonstrator,
+        "demos": args.demos,
         "eval_trials": args.eval_trials,
         "media": False if args.no_media else None,
         "stop_after": args.stop_after,

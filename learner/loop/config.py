@@ -30,11 +30,15 @@ class RunConfig:
     behaviors: tuple[str, ...] = ("pass", "shoot")
     """Behaviours watched and acquired, in order."""
     episodes: int = 41
-    """Demonstrations watched per behaviour (the paper's 41)."""
+    """Demonstrations recorded per behaviour (the paper's 41); given `demos` have their own."""
     seed: int = 0
     """Seed of everything (recording, training, evaluation)."""
     demonstrator: str | None = None
     """A user's demonstrator (registered name or ``module:Class``) instead of the scripted one."""
+    demos: str | None = None
+    """Demonstrations to watch instead of recording them: a folder of ``<behavior>.npz`` files,
+    or a comma-separated list of ``.npz`` files (each one's metadata names its behaviour), as
+    ``msl-learn observe`` or ``teach`` writes them (`learner.loop.demos`)."""
     eval_trials: int = 100
     """Seeded attempts of every evaluation."""
     watch: WatchConfig = field(default_factory=WatchConfig)
@@ -55,10 +59,15 @@ class RunConfig:
         if len(set(self.behaviors)) != len(self.behaviors):
             raise ValueError(f"behaviors {self.behaviors} name a behaviour twice")
         unknown = [b for b in self.behaviors if b not in DEFAULT_CAST]
-        if unknown and self.demonstrator is None:
+        if unknown and self.demonstrator is None and self.demos is None:
             raise ValueError(
                 f"unknown behaviour {unknown[0]!r}; known: {sorted(DEFAULT_CAST)} (or give a "
-                "demonstrator of your own, which then plays every behaviour)"
+                "demonstrator of your own, which then plays every behaviour, or demos)"
+            )
+        if self.demos is not None and self.demonstrator is not None:
+            raise ValueError(
+                f"demos {self.demos!r} and demonstrator {self.demonstrator!r} exclude each "
+                "other: given demonstrations are not recorded"
             )
         if self.stop_after not in (None, *STOPS):
             raise ValueError(f"stop_after must be one of {STOPS} or None, got {self.stop_after!r}")

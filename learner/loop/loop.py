@@ -15,6 +15,7 @@ from pathlib import Path
 from learner import seeds
 from learner.act.training import one_thread
 from learner.loop.config import RunConfig
+from learner.loop.demos import given_demos
 from learner.loop.stages import BehaviorStages
 from learner.loop.storage import RunFolder
 from msl_env import SoccerConfig
@@ -28,6 +29,8 @@ def run(root: str | Path, config: RunConfig | None = None, resume: bool = False)
     elif folder.done():
         raise ValueError(f"{folder.root} already holds a run; use --resume or another folder")
     config = config or RunConfig()
+    if config.demos is not None and not resume:
+        given_demos(config.demos, config.behaviors)  # every file checked before anything is learned
     folder.write_json(config.to_dict(), "config.json")
     env_config = SoccerConfig()
     summary = (resume and folder.read_json_if_any("summary.json")) or {}

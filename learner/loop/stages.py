@@ -1,7 +1,8 @@
 """The stages of acquiring one behaviour, each resumable: record, discover, train, integrate,
 media.
 
-1. **record** the demonstrations (the scripted cast, or a user's demonstrator);
+1. **record** the demonstrations (the scripted cast, or a user's demonstrator), or copy the
+   given ones (`RunConfig.demos`, `learner.loop.demos`);
 2. **discover**: watch them online (`learner.discovery.watching.watch`: attention suppressed by
    the modules already in the repertoire, a decision after every episode); the new modules
    are the last decision's; the behaviour's result is inferred (`learner.discovery.outcome`);
@@ -37,6 +38,7 @@ from learner.discovery.segmentation import score_set
 from learner.discovery.spec import ModuleSpec
 from learner.discovery.watching import discovery_summary, stable_since, watch
 from learner.loop.config import RunConfig
+from learner.loop.demos import given_demos
 from learner.loop.storage import RunFolder
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import EpisodeTrace
@@ -123,6 +125,10 @@ class BehaviorStages:
 
     # ------------------------------------------------------------------------------- stages
     def record(self) -> None:
+        if self.config.demos is not None:
+            given = given_demos(self.config.demos, self.config.behaviors)
+            self.folder.copy_in(given[self.behavior], self.folder.demos(self.behavior))
+            return
         with _bar(self.config.episodes, f"record {self.behavior}") as bar:
             dataset = record(
                 self.behavior,
@@ -261,13 +267,16 @@ class BehaviorStages:
 
     # ------------------------------------------------------------------------------ helpers
     def _save_traces(self, traces: list[EpisodeTrace], existing: list) -> None:
-        """A_hat, A and remarkable samples of every watched episode, for the figures."""
+        """A_hat, A, remarkable samples, recognised kicks and entries into existing modules'
+        goals of every watched episode, for the figures and the report's timeline."""
         watch_config = self.config.watch
         arrays = {}
         for i, t in enumerate(traces):
             arrays[f"A_{i}"] = t.A
             arrays[f"A_hat_{i}"] = t.suppressed(existing, watch_config)
             arrays[f"remarkable_{i}"] = t.remarkable(existing, watch_config)
+            arrays[f"kicks_{i}"] = t.kicks
+            arrays[f"goal_entries_{i}"] = t.goal_entries(existing, watch_config)
         self.folder.write_arrays(self.folder.watched(self.behavior), arrays)
 
     def _acquisition_steps(self, new_modules: list[str], integrated: bool) -> int:

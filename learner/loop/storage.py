@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -100,6 +101,11 @@ class RunFolder:
     def write_arrays(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
         with atomic_open(path) as fh:
             np.savez_compressed(fh, **arrays)
+
+    def copy_in(self, source: Path, path: Path) -> None:
+        """Copy the file `source` (from outside the run) to `path`, byte for byte."""
+        with open(source, "rb") as src, atomic_open(path) as fh:
+            shutil.copyfileobj(src, fh)
 
     # ------------------------------------------------------------------------------- ledger
     def done(self) -> set[str]:
