@@ -20,6 +20,10 @@ AGENT_COLOURS = {"passer": (220, 40, 40), "receiver": (40, 90, 220), "observer":
 _GRASS = (30, 120, 50)
 _LINE = (235, 235, 235)
 _BALL = (255, 140, 0)
+CENTRE_CIRCLE_RADIUS = 2.0
+"""m, the centre circle's radius (drawn only)."""
+GOAL_AREA = (0.75, 1.75)
+"""m, the goal area's depth and half width (drawn only)."""
 
 
 class FieldRenderer:
@@ -63,7 +67,7 @@ class FieldRenderer:
         top_left = self._px(-hl, hw)
         pg.draw.rect(s, _LINE, (*top_left, int(f.length * m), int(f.width * m)), 2)
         pg.draw.line(s, _LINE, self._px(0, hw), self._px(0, -hw), 2)
-        pg.draw.circle(s, _LINE, self._px(0, 0), int(2.0 * m), 2)
+        pg.draw.circle(s, _LINE, self._px(0, 0), int(CENTRE_CIRCLE_RADIUS * m), 2)
         for side in (-1, 1):
             gx, gy = side * hl, f.goal_width / 2
             back = gx + side * f.goal_depth
@@ -76,16 +80,17 @@ class FieldRenderer:
             )
             for py in (-gy, gy):
                 pg.draw.circle(s, (250, 250, 250), self._px(gx, py), max(2, int(f.post_radius * m)))
-            area_x = gx - side * 0.75
+            depth, half = GOAL_AREA
+            area_x = gx - side * depth
             pg.draw.lines(
                 s,
                 _LINE,
                 False,
                 [
-                    self._px(gx, 1.75),
-                    self._px(area_x, 1.75),
-                    self._px(area_x, -1.75),
-                    self._px(gx, -1.75),
+                    self._px(gx, half),
+                    self._px(area_x, half),
+                    self._px(area_x, -half),
+                    self._px(gx, -half),
                 ],
                 2,
             )

@@ -62,3 +62,14 @@ def watched():
         return data, watch_set(episodes, WatchConfig(), CameraNoise())
 
     return watch
+
+
+@pytest.fixture(scope="session")
+def quick_run(tmp_path_factory):
+    """`msl-learn run --quick` (12 demonstrations per behaviour, tiny budgets, no GIFs), made
+    once per test session; tests only read it."""
+    from learner.cli import main
+
+    out = tmp_path_factory.mktemp("runs") / "quick"
+    assert main(["run", "--quick", "--out", str(out)]) == 0
+    return out

@@ -6,7 +6,7 @@ RUN/
   state.json             finished stages (resume skips them)
   summary.json           success rates, env steps, wall time
   demos/<behavior>.npz   the recorded demonstrations (with ground truth)
-  watch/<behavior>.npz   A, A_hat and remarkable samples of every watched episode
+  watch/<behavior>.npz   A, A_hat, remarkable samples, recognised kicks, goal entries per episode
   discovery/<behavior>.json   every selection round, online decisions, the result
   specs/<module>.json, specs/result_<behavior>.json   module specs and results
   training/<module>.json learning curve and evaluation
@@ -15,6 +15,7 @@ RUN/
   checkpoints/<module>.pt     module training checkpoints
   media/<name>.gif       modules and integrated behaviours
   figures/*.png, report.md, report.html   (written by `learner.report`)
+  sweep.json             a sweep's runs and their metrics, if any (`learner.loop.sweep`)
 ```
 
 Every write is atomic (`msl_env.files`), so a killed run leaves each file complete or absent.
@@ -65,6 +66,14 @@ class RunFolder:
 
     def media(self, name: str) -> Path:
         return self.path("media", f"{name}.gif")
+
+    def media_if_any(self, name: str) -> Path | None:
+        """The GIF of `name` if the run made one (nothing created)."""
+        path = self.root / "media" / f"{name}.gif"
+        return path if path.exists() else None
+
+    def sweep(self) -> Path:
+        return self.root / "sweep.json"
 
     def figure(self, name: str) -> Path:
         return self.path("figures", f"{name}.png")

@@ -1,26 +1,26 @@
-"""The run report: ``report.md`` (and a plain ``report.html``) with Table I next to the paper's,
-the figures of the paper regenerated from this run, learning curves, success rates with their
-trial counts, and links to the GIFs."""
+"""The run report: ``report.md`` with Table I next to the paper's, the figures of the paper
+regenerated from this run, learning curves, success rates with their trial counts, and links to
+the GIFs; then the interactive ``report.html`` (`learner.report.html`) from the same data."""
 
 from __future__ import annotations
 
-import html
 from pathlib import Path
 
 import numpy as np
 
 from demonstrators import DemonstrationSet
-from learner.act.primitives import DECISION_REPEAT
 from learner.discovery.spec import ModuleSpec
 from learner.loop.storage import RunFolder
 from learner.report.demo_figure import plot_demo
 from learner.report.figures import attention_figure, information_figure, learning_curves
-from learner.report.table_one import PAPER_TABLE_I, describe, matches
+from learner.report.html import write_page
+from learner.report.page_data import curves, discovered_specs, modules, success_rows, table_one
+from learner.report.table_one import describe
 from msl_env.files import atomic_write_text
 
 
-def _goals(spec: ModuleSpec) -> str:
-    return "<br>".join(f"{n}: {g}" for n, g in describe(spec))
+def _goals(goals: list[list[str]]) -> str:
+    return "<br>".join(f"{n}: {g}" for n, g in goals)
 
 
 def _table_one(specs: list[ModuleSpec]) -> list[str]:
@@ -28,15 +28,14 @@ def _table_one(specs: list[ModuleSpec]) -> list[str]:
         "| paper module | paper: variable = goal | ours | our variables (goal, role) |",
         "|---|---|---|---|",
     ]
-    for paper_name, variables in PAPER_TABLE_I.items():
-        paper = "<br>".join(f"{k} = {v}" for k, v in variables.items())
-        found = [s for s in specs if matches(s, paper_name)]
-        if found:
+    for row in table_one(specs):
+        paper = "<br>".join(f"{k} = {v}" for k, v in row["paper_goals"])
+        if row["ours"]:
             lines.append(
-                f"| {paper_name} | {paper} | {found[0].name} (match) | {_goals(found[0])} |"
+                f"| {row['paper']} | {paper} | {row['ours']} (match) | {_goals(row['goals'])} |"
             )
         else:
-            lines.append(f"| {paper_name} | {paper} | no match | |")
+            lines.append(f"| {row['paper']} | {paper} | no match | |")
     lines += [
         "",
         "All discovered modules (roles: reach = changed on the way in, keep = held all along,",
@@ -45,19 +44,25 @@ def _table_one(specs: list[ModuleSpec]) -> list[str]:
         "| module | behaviour | variables (goal, role) | information (nats) | recurrence |",
         "|---|---|---|---|---|",
     ]
-    for s in specs:
+    for m in modules(specs):
         lines.append(
-            f"| {s.name} | {s.behavior} | {_goals(s)} | {s.information:.4f} | {s.recurrence:.2f} |"
+            f"| {m['name']} | {m['behavior']} | {_goals(m['goals'])} | {m['information']:.4f} "
+            f"| {m['recurrence']:.2f} |"
         )
     return lines
 
 
-def _figures(folder: RunFolder, behavior: str, disc: dict, threshold: float) -> list[str]:
+def _figures(
+    folder: RunFolder,
+    behavior: str,
+    disc: dict,
+    threshold: float,
+    dataset: DemonstrationSet | None,
+) -> list[str]:
     """Fig. 3(b) (the observed sensor values of episode 0), Figs. 4(a)/7(a) (attention over it)
     and 4(b)/7(b) (information)."""
     root, lines = folder.root, []
-    demos, watched = folder.demos(behavior), folder.watched(behavior)
-    dataset = DemonstrationSet.load(demos) if demos.exists() else None
+    watched = folder.watched(behavior)
     if dataset is not None:
         fig = plot_demo(dataset, 0, folder.figure(f"sensors_{behavior}"))
         lines += [f"![sensor values]({fig.relative_to(root)})", ""]
@@ -83,13 +88,14 @@ def _figures(folder: RunFolder, behavior: str, disc: dict, threshold: float) -> 
     return [*lines, f"![information]({fig.relative_to(root)})", ""]
 
 
-def _row(name: str, evaluation: dict) -> str:
-    ev = evaluation
-    return f"| {name} | {ev['successes']} | {ev['episodes']} | {ev['success_rate']:.2f} |"
-
-
 def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -> list[str]:
     lines = [f"## {behavior}", ""]
+    demos = folder.demos(behavior)
+    dataset = DemonstrationSet.load(demos) if demos.exists() else None
+    if dataset is not None:
+        people = dataset.metadata.get("people", [])
+        by = f"taught by a person ({', '.join(people)})" if people else "scripted demonstrators"
+        lines += [f"{dataset.n_episodes} demonstrations, {by}.", ""]
     disc = folder.read_json_if_any("discovery", f"{behavior}.json")
     if disc:
         seg = disc.get("segmentation")
@@ -99,7 +105,8 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
             f"{disc['new'] or 'none'}; the choice stopped changing after episode "
             f"{disc['stable_since_episode']}.",
             "",
-            f"Inferred result (the hierarchy's reward): {_goals(result) if result else 'none'}.",
+            f"Inferred result (the hierarchy's reward): "
+            f"{_goals(describe(result)) if result else 'none'}.",
             "",
         ]
         if not disc["new"] and disc.get("nothing_new_because"):
@@ -111,26 +118,18 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
                 f"({seg['boundaries']} boundaries).",
                 "",
             ]
-        lines += _figures(folder, behavior, disc, threshold)
+        lines += _figures(folder, behavior, disc, threshold, dataset)
     lines += ["| learner | successes | trials | rate |", "|---|---|---|---|"]
-    curves, returns = {}, {}
-    for name, ev in entry.get("modules", {}).items():
-        lines.append(_row(f"module {name} (random starts)", ev))
-        points = folder.training(name)["stats"]["curve"]
-        curves[name] = [(DECISION_REPEAT * p["frames"], p["success_rate"]) for p in points]
-        returns[name] = [(DECISION_REPEAT * p["frames"], p["mean_return"]) for p in points]
-    h = entry.get("hierarchy")
-    if not h and entry.get("not_integrated_because"):
+    for row in success_rows(behavior, entry):
+        lines.append(
+            f"| {row['learner']} | {row['successes']} | {row['trials']} | {row['rate']:.2f} |"
+        )
+    if not entry.get("hierarchy") and entry.get("not_integrated_because"):
         lines += [f"Not integrated: {entry['not_integrated_because']}.", ""]
-    if h:
-        lines.append(_row(f"integrated {behavior} (env success)", h))
-        curves[f"hierarchy {behavior}"] = [
-            (p["env_steps"], p["success_rate"])
-            for p in folder.hierarchy(behavior)["stats"]["curve"]
-        ]
+    success, returns = curves(folder, behavior, entry)
     lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
     fig = learning_curves(
-        curves,
+        success,
         returns,
         "env steps",
         f"{behavior}: learning curves",
@@ -138,8 +137,8 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
     )
     lines += [f"![curves]({fig.relative_to(folder.root)})", ""]
     for name in [*(disc or {}).get("new", []), behavior]:
-        gif = folder.root / "media" / f"{name}.gif"
-        if gif.exists():
+        gif = folder.media_if_any(name)
+        if gif is not None:
             lines += [f"![{name}]({gif.relative_to(folder.root)})", ""]
     return lines
 
@@ -149,14 +148,14 @@ def write_report(root: str | Path) -> Path:
     folder = RunFolder(root)
     config = folder.read_json_if_any("config.json") or {}
     summary = folder.read_json_if_any("summary.json") or {"behaviors": {}}
-    specs = [folder.repertoire.spec(n) for n in folder.repertoire.module_names()]
+    specs = discovered_specs(folder, list(summary["behaviors"]))
     threshold = config.get("watch", {}).get("threshold", 0.2)
     lines = [
         "# Learning soccer behaviours by watching: run report",
         "",
-        f"Behaviours: {', '.join(config.get('behaviors', []))}; {config.get('episodes')} "
-        f"demonstrations each; seed {config.get('seed')}; "
-        f"wall time {summary.get('seconds', 0.0):.0f} s.",
+        f"Behaviours: {', '.join(config.get('behaviors', []))}; seed {config.get('seed')}; "
+        f"wall time {summary.get('seconds', 0.0):.0f} s; the interactive report.html beside "
+        "this file plays every episode.",
         "",
         "## Discovered modules (the paper's Table I)",
         "",
@@ -167,39 +166,5 @@ def write_report(root: str | Path) -> Path:
         lines += _behavior(folder, behavior, entry, threshold)
     text = "\n".join(lines) + "\n"
     atomic_write_text(folder.path("report.md"), text)
-    atomic_write_text(folder.path("report.html"), _html(text))
+    write_page(folder)
     return folder.root / "report.md"
-
-
-def _html(markdown: str) -> str:
-    """A plain rendering of the report's own markdown subset (headings, tables, images)."""
-    out = [
-        "<!doctype html><meta charset='utf-8'><title>run report</title>",
-        "<body style='font-family:sans-serif'>",
-    ]
-    table = False
-    for line in markdown.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= {"-"}:
-                continue
-            if not table:
-                out.append("<table border=1 cellspacing=0 cellpadding=3>")
-                table = True
-            row = "".join(f"<td>{html.escape(c).replace('&lt;br&gt;', '<br>')}</td>" for c in cells)
-            out.append(f"<tr>{row}</tr>")
-            continue
-        if table:
-            out.append("</table>")
-            table = False
-        if line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
-        elif line.startswith("!["):
-            src = line[line.index("(") + 1 : -1]
-            out.append(f"<p><img src='{html.escape(src)}' style='max-width:900px'></p>")
-        elif line:
-            out.append(f"<p>{html.escape(line)}</p>")
-    if table:
-        out.append("</table>")
-    return "\n".join(out) + "\n</body>\n"

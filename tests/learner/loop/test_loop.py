@@ -26,14 +26,6 @@ from learner.observe.watcher import WatchConfig, watch_set
 ROOT = Path(__file__).resolve().parents[3]
 
 
-@pytest.fixture(scope="module")
-def quick_run(tmp_path_factory) -> Path:
-    """`msl-learn run --quick` (12 demonstrations per behaviour, tiny budgets, no GIFs)."""
-    out = tmp_path_factory.mktemp("runs") / "quick"
-    assert main(["run", "--quick", "--out", str(out)]) == 0
-    return out
-
-
 def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run: Path) -> None:
     """Both behaviours pass through record, discover, (train), hierarchy; the folder holds the
     configuration, the summary with evaluations and trial counts, the repertoire with the
