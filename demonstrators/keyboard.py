@@ -106,7 +106,8 @@ class KeyboardPolicy:
         self._env, self._index = env, index
         while True:
             env.render_note = (
-                f"episode {index + 1} of {self.episodes}: Enter starts it, Esc stops\n{KEYS}"
+                f"episode {index + 1} of {self.episodes}: Enter starts it (you drive the red "
+                f"robot), Esc stops\n{KEYS}"
             )
             env.render()
             for key in self._poll():
@@ -129,7 +130,7 @@ class KeyboardPolicy:
 
     def _show_playing(self) -> None:
         self._env.render_note = (
-            f"episode {self._index + 1} of {self.episodes}, kick power "
+            f"episode {self._index + 1} of {self.episodes}: you drive the red robot, kick power "
             f"{round(100 * self.power)} %\n{KEYS}"
         )
 

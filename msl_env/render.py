@@ -107,8 +107,8 @@ class FieldRenderer:
         """Draw one world state; returns the frame as an (H, W, 3) uint8 array.
 
         `labels` adds a text line per agent (for example the phase a demonstrator is in); `note`
-        (lines separated by newlines) is written along the bottom edge on a dark band (for
-        example the keys of a person at the keyboard)."""
+        (lines separated by newlines) is written along the bottom edge on a translucent band
+        (for example the keys of a person at the keyboard)."""
         pg, s = self._pg, self.surface
         self._draw_field()
         named = self._layout.decode(np.asarray(state, dtype=float))
@@ -149,9 +149,12 @@ class FieldRenderer:
         return np.transpose(pg.surfarray.array3d(s), (1, 0, 2)).copy()
 
     def _draw_note(self, lines: list[str]) -> None:
+        """`lines` on a translucent band along the bottom (the field shows through)."""
         height = self.font.get_linesize()
         top = self.size[1] - height * len(lines) - 6
-        self._pg.draw.rect(self.surface, (15, 40, 20), (0, top - 3, self.size[0], self.size[1]))
+        band = self._pg.Surface((self.size[0], self.size[1] - top + 3), self._pg.SRCALPHA)
+        band.fill((10, 30, 15, 170))
+        self.surface.blit(band, (0, top - 3))
         for k, line in enumerate(lines):
             text = self.font.render(line, True, (255, 255, 255))
             self.surface.blit(text, (8, top + k * height))

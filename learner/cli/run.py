@@ -110,7 +110,8 @@ def main(args: argparse.Namespace) -> int:
         root = args.out
     for behavior, entry in summary["behaviors"].items():
         print(f"{behavior}: {_outcome(entry)}")
-    print(f"report: {write_report(root)}")
+    report = write_report(root)
+    print(f"report: {report} and {report.with_suffix('.html')} (open it in a browser)")
     return 0
 
 

@@ -355,7 +355,7 @@ function behaviorSection(b) {
     section.append(table(["learner", "successes", "trials", "rate"], rows, { class: "success", "data-behavior": b.name }),
       el("p", { class: "muted", text: `Env steps to acquire ${b.name}: ${b.env_steps}.` }));
   } else {
-    section.append(el("p", { class: "muted", text: "Nothing was evaluated: the run stopped before training." }));
+    section.append(el("p", { class: "muted", text: "Nothing was evaluated for this behaviour: no module was trained and no hierarchy integrated." }));
   }
   if (b.not_integrated_because) section.append(el("p", { text: `Not integrated: ${b.not_integrated_because}.` }));
   if (b.curves.some((c) => c.x.length)) section.append(el("h3", { text: "Learning curves" }), curves(b.curves));

@@ -100,3 +100,15 @@ def test_stopping_before_any_episode_is_kept_writes_nothing(tmp_path, monkeypatc
         "msl-learn teach: error: no pass episode was kept: there is no demonstration to record"
     )
     assert not path.exists()
+
+
+def test_a_run_watches_the_taught_set_instead_of_recording(taught, tmp_path) -> None:
+    """``run --demos`` on the taught file: both episodes watched, no segmentation score, and
+    the report says who demonstrated."""
+    out = tmp_path / "run"
+    argv = ["run", "--quick", "--out", str(out), "--demos", str(taught[1]), "--behaviors", "pass"]
+    assert cli.main([*argv, "--stop-after", "discover"]) == 0
+    discovery = json.loads((out / "discovery" / "pass.json").read_text())
+    assert [d["episode"] for d in discovery["online"]] == [1, 2]
+    assert discovery["segmentation"] is None
+    assert "2 demonstrations, taught by a person (passer)." in (out / "report.md").read_text()

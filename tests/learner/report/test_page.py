@@ -1,6 +1,6 @@
 """``report.html`` without a browser: one self-contained file whose data are the run folder's own
 (the recorded true states, the watched attention), compact, and linking only to files the run
-holds."""
+holds. A discovery-only quick run (12 passes, 12 shots) is enough: nothing here needs training."""
 
 from __future__ import annotations
 
@@ -9,9 +9,18 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from demonstrators import DemonstrationSet
+from learner.cli import main
 from learner.report.page_data import CENTI, MILLI, STATE_STRIDE
+
+
+@pytest.fixture(scope="module")
+def seen(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "seen"
+    assert main(["run", "--quick", "--out", str(out), "--stop-after", "discover"]) == 0
+    return out
 
 
 def page_json(html: str) -> dict:
@@ -21,28 +30,28 @@ def page_json(html: str) -> dict:
     return json.loads(match.group(1))
 
 
-def test_the_page_is_one_file_that_asks_for_nothing_outside_the_run(quick_run: Path) -> None:
+def test_the_page_is_one_file_that_asks_for_nothing_outside_the_run(seen: Path) -> None:
     """No address of any host, no external script or style sheet; every image it links to is a
     file of the run folder; 12 + 12 episodes make less than 200 kB."""
-    html = (quick_run / "report.html").read_text()
+    html = (seen / "report.html").read_text()
     assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}/", html, re.I)
     assert not re.search(r"<(script|link|img)[^>]+(src|href)=[\"'](?!data:)", html)
     data = page_json(html)
     links = [p for b in data["behaviors"] for p in b["media"] + b["figures"]]
-    assert links and all((quick_run / p).is_file() for p in links)
+    assert links and all((seen / p).is_file() for p in links)
     assert len(html.encode()) < 200_000
 
 
-def test_the_player_gets_the_recorded_states_and_the_watched_attention(quick_run: Path) -> None:
+def test_the_player_gets_the_recorded_states_and_the_watched_attention(seen: Path) -> None:
     """Every episode of each behaviour is there with its length; its stored states are the true
     states every STATE_STRIDE samples to the centimetre; A, A_hat and the remarkable samples are
     those of watch/<behavior>.npz (A to a thousandth); the passer's phase boundaries are its
     recorded ones."""
-    data = page_json((quick_run / "report.html").read_text())
+    data = page_json((seen / "report.html").read_text())
     assert [b["name"] for b in data["behaviors"]] == ["pass", "shoot"]
     for behavior in data["behaviors"]:
         name = behavior["name"]
-        demos = DemonstrationSet.load(quick_run / "demos" / f"{name}.npz")
+        demos = DemonstrationSet.load(seen / "demos" / f"{name}.npz")
         assert len(behavior["episodes"]) == demos.n_episodes == 12
         fields = demos.metadata["state_fields"]
         columns = [
@@ -50,7 +59,7 @@ def test_the_player_gets_the_recorded_states_and_the_watched_attention(quick_run
             for a in ("passer", "receiver", "observer")
             for k in ("x", "y", "heading")
         ] + [fields.index("ball.x"), fields.index("ball.y")]
-        with np.load(quick_run / "watch" / f"{name}.npz") as watched:
+        with np.load(seen / "watch" / f"{name}.npz") as watched:
             for i, ep in enumerate(behavior["episodes"]):
                 truth = demos.episode(i)
                 assert ep["samples"] == len(truth)
