@@ -89,11 +89,11 @@ def record(
     from msl_env import soccer_v0  # the env (and pymunk) only when recording
 
     roles = default_cast(behavior)
-    ready = {}
+    given = {}
     if isinstance(demonstrator, str):
         roles["passer"] = demonstrator
     elif demonstrator is not None:
-        ready["passer"] = demonstrator
+        given["passer"] = demonstrator
         roles["passer"] = getattr(demonstrator, "name", type(demonstrator).__qualname__)
     roles.update(cast or {})
     if "passer" not in roles:
@@ -102,7 +102,7 @@ def record(
     env = soccer_v0.parallel_env(
         scenario=scenario, config=config, max_cycles=max_cycles, render_mode=render_mode
     )
-    policies: dict[str, Policy] = {a: ready.get(a) or make_policy(roles[a], a) for a in AGENTS}
+    policies: dict[str, Policy] = {a: given.get(a) or make_policy(roles[a], a) for a in AGENTS}
     phase_names = {a: list(p.phases) for a, p in policies.items()}
 
     # one child seed per attempt, spawned as needed: the same seeds as spawn(episodes) when every

@@ -23,7 +23,7 @@ from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
 from selenium.webdriver.support.select import Select  # noqa: E402
 
 from learner import cli  # noqa: E402
-from tests.browser import BROWSER_MISSING, chromium  # noqa: E402
+from tests.browser import BROWSER_MISSING, chromium, plot_x  # noqa: E402
 from tests.keys import KeyScript  # noqa: E402
 
 EPISODE, AT = 2, 0.55
@@ -38,10 +38,8 @@ def report(run: Path) -> None:
         section = driver.find_element("css selector", "section[data-behavior='pass']")
         Select(section.find_element("css selector", "select.episode")).select_by_index(EPISODE)
         timeline = section.find_element("css selector", "canvas.timeline")
-        width = timeline.size["width"]
-        left, plot = 46 * width / 800, (800 - 58) * width / 800
         ActionChains(driver).move_to_element_with_offset(
-            timeline, int(left + AT * plot - width / 2), 0
+            timeline, plot_x(timeline, AT), 0
         ).click().perform()
         player = section.find_element("css selector", ".player")
         driver.execute_script("arguments[0].scrollIntoView()", player)

@@ -64,3 +64,12 @@ def chromium(width: int = 1200, height: int = 900) -> Iterator:
     finally:
         driver.quit()
         shutil.rmtree(profile, ignore_errors=True)
+
+
+def plot_x(timeline, share: float) -> int:
+    """The offset from a report timeline's centre, in CSS pixels, of `share` of its time axis
+    (the page puts the axis' place on the canvas as ``data-plot-left`` and ``-width``)."""
+    scale = timeline.size["width"] / int(timeline.get_attribute("width"))
+    left = float(timeline.get_attribute("data-plot-left"))
+    width = float(timeline.get_attribute("data-plot-width"))
+    return round((left + share * width) * scale - timeline.size["width"] / 2)

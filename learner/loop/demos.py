@@ -21,10 +21,10 @@ def given_demos(spec: str, behaviors: tuple[str, ...]) -> dict[str, Path]:
     behaviour the run does not watch, is named after another behaviour than the one it shows
     (in a folder), or shows a behaviour another file already shows; and naming a behaviour
     without a file."""
-    root = Path(spec)
-    in_folder = "," not in spec and root.is_dir()
-    files = sorted(root.glob("*.npz")) if in_folder else [Path(p.strip()) for p in spec.split(",")]
-    if not files or files == [Path()]:
+    names = [p.strip() for p in spec.split(",") if p.strip()]
+    in_folder = len(names) == 1 and Path(names[0]).is_dir()
+    files = sorted(Path(names[0]).glob("*.npz")) if in_folder else [Path(p) for p in names]
+    if not files:
         raise ValueError(f"demos {spec!r} names no .npz file")
     found: dict[str, Path] = {}
     for path in files:

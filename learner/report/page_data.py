@@ -171,8 +171,10 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
         return out
     dataset = DemonstrationSet.load(demos)
     field = SoccerConfig.from_dict(dataset.metadata["env_config"])
-    watched = folder.watched(behavior)
-    traces = dict(np.load(watched)) if watched.exists() else {}
+    traces = {}
+    if folder.watched(behavior).exists():
+        with np.load(folder.watched(behavior)) as watched:
+            traces = dict(watched)
     out.update(
         field=_field(field),
         dt=dataset.metadata["dt"],

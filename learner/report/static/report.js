@@ -305,6 +305,7 @@ class Player {
     const top = Math.max(b.threshold, ...A, ...Ah) * 1.08;
     const box = { left: 46, top: 10, width: c.width - 58, height: c.height - 46 };
     this.plot = new Plot(ctx, box, 0, Math.max(ep.samples - 1, 1), 0, top);
+    Object.assign(c.dataset, { plotLeft: box.left, plotWidth: box.width }); // where time runs, in canvas pixels
     const plot = this.plot, ts = A.map((_, i) => i);
     ctx.save(); ctx.setLineDash([5, 4]); ctx.strokeStyle = MARKS.phase; ctx.fillStyle = MARKS.phase; ctx.font = "11px sans-serif";
     for (const [t, name] of ep.phases) {

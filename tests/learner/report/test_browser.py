@@ -19,7 +19,7 @@ from learner.loop.sweep import Sweep, SweepRun, write_sweep
 from learner.report import write_report
 from learner.report.page_data import discovered_specs
 from learner.report.table_one import PAPER_TABLE_I, best_match
-from tests.browser import BROWSER_MISSING, chromium
+from tests.browser import BROWSER_MISSING, chromium, plot_x
 
 pytestmark = pytest.mark.skipif(BROWSER_MISSING is not None, reason=str(BROWSER_MISSING))
 
@@ -70,17 +70,16 @@ def test_scrubbing_the_timeline_moves_the_player(page, quick_run: Path) -> None:
     samples = int(slider.get_attribute("max")) + 1
     assert int(slider.get_attribute("value")) == 0
     before = pixels(page, field)
-    width = timeline.size["width"]
-    plot_left, plot_width = 46 * width / 800, (800 - 58) * width / 800  # the page's plot box
     ActionChains(page).move_to_element_with_offset(
-        timeline, int(plot_left + 0.6 * plot_width - width / 2), 0
+        timeline, plot_x(timeline, 0.6), 0
     ).click().perform()
     at = int(slider.get_attribute("value"))
     assert abs(at - 0.6 * (samples - 1)) <= 2
     assert f"sample {at}" in pass_.find_element("css selector", ".time").text
     assert changed(before, pixels(page, field)) > 500
     middle = pixels(page, field)
-    ActionChains(page).click_and_hold().move_by_offset(int(0.3 * plot_width), 0).release().perform()
+    step = plot_x(timeline, 0.9) - plot_x(timeline, 0.6)
+    ActionChains(page).click_and_hold().move_by_offset(step, 0).release().perform()
     assert abs(int(slider.get_attribute("value")) - 0.9 * (samples - 1)) <= 2
     assert changed(middle, pixels(page, field)) > 500
 
