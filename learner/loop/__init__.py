@@ -4,7 +4,9 @@
 `config`           `RunConfig`: every section of the method, saved with the run
 `storage`          `RunFolder`: the run folder's one owner, and its ledger of finished stages
 `stages`           record, discover, train, integrate, media: one behaviour
+`demos`            demonstrations given to a run instead of recorded (``--demos``)
 `loop`             `run`: every behaviour in turn, resumable
+`sweep`            the ``sweep.json`` of many runs, and its aggregate
 =================  ============================================================================
 """
 
