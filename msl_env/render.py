@@ -20,6 +20,10 @@ AGENT_COLOURS = {"passer": (220, 40, 40), "receiver": (40, 90, 220), "observer":
 _GRASS = (30, 120, 50)
 _LINE = (235, 235, 235)
 _BALL = (255, 140, 0)
+CENTRE_CIRCLE_RADIUS = 2.0
+"""m, the centre circle's radius (drawn only)."""
+GOAL_AREA = (0.75, 1.75)
+"""m, the goal area's depth and half width (drawn only)."""
 
 
 class FieldRenderer:
@@ -63,7 +67,7 @@ class FieldRenderer:
         top_left = self._px(-hl, hw)
         pg.draw.rect(s, _LINE, (*top_left, int(f.length * m), int(f.width * m)), 2)
         pg.draw.line(s, _LINE, self._px(0, hw), self._px(0, -hw), 2)
-        pg.draw.circle(s, _LINE, self._px(0, 0), int(2.0 * m), 2)
+        pg.draw.circle(s, _LINE, self._px(0, 0), int(CENTRE_CIRCLE_RADIUS * m), 2)
         for side in (-1, 1):
             gx, gy = side * hl, f.goal_width / 2
             back = gx + side * f.goal_depth
@@ -76,16 +80,17 @@ class FieldRenderer:
             )
             for py in (-gy, gy):
                 pg.draw.circle(s, (250, 250, 250), self._px(gx, py), max(2, int(f.post_radius * m)))
-            area_x = gx - side * 0.75
+            depth, half = GOAL_AREA
+            area_x = gx - side * depth
             pg.draw.lines(
                 s,
                 _LINE,
                 False,
                 [
-                    self._px(gx, 1.75),
-                    self._px(area_x, 1.75),
-                    self._px(area_x, -1.75),
-                    self._px(gx, -1.75),
+                    self._px(gx, half),
+                    self._px(area_x, half),
+                    self._px(area_x, -half),
+                    self._px(gx, -half),
                 ],
                 2,
             )
@@ -97,10 +102,13 @@ class FieldRenderer:
         time_s: float = 0.0,
         title: str = "",
         labels: Mapping[str, str] | None = None,
+        note: str = "",
     ) -> np.ndarray:
         """Draw one world state; returns the frame as an (H, W, 3) uint8 array.
 
-        `labels` adds a text line per agent (for example the phase a demonstrator is in)."""
+        `labels` adds a text line per agent (for example the phase a demonstrator is in); `note`
+        (lines separated by newlines) is written along the bottom edge on a translucent band
+        (for example the keys of a person at the keyboard)."""
         pg, s = self._pg, self.surface
         self._draw_field()
         named = self._layout.decode(np.asarray(state, dtype=float))
@@ -131,12 +139,25 @@ class FieldRenderer:
             active = [k for k, v in (events or {}).items() if v]
             line = f"{title}  t={time_s:5.2f}s  {' '.join(active)}"
             s.blit(self.font.render(line, True, (255, 255, 255)), (8, 6))
+        if note:
+            self._draw_note(note.splitlines())
         if self.human:
             self.screen.blit(s, (0, 0))
             pg.event.pump()
             pg.display.flip()
             self.clock.tick(self.config.control_hz)
         return np.transpose(pg.surfarray.array3d(s), (1, 0, 2)).copy()
+
+    def _draw_note(self, lines: list[str]) -> None:
+        """`lines` on a translucent band along the bottom (the field shows through)."""
+        height = self.font.get_linesize()
+        top = self.size[1] - height * len(lines) - 6
+        band = self._pg.Surface((self.size[0], self.size[1] - top + 3), self._pg.SRCALPHA)
+        band.fill((10, 30, 15, 170))
+        self.surface.blit(band, (0, top - 3))
+        for k, line in enumerate(lines):
+            text = self.font.render(line, True, (255, 255, 255))
+            self.surface.blit(text, (8, top + k * height))
 
     def close(self) -> None:
         if self.human:
