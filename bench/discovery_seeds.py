@@ -8,8 +8,8 @@ For each recording seed s (default 0-19) and each behaviour (pass, shoot):
   to the end of discovery (the shots watched with the passes' specs suppressing attention).
 
 Counted: crashes (a non-zero exit status or an exception), and Table I
-(`learner.report.table_one.matches`): passes must give the paper's LM1 and LM2; shots with an
-empty repertoire LM3 (beside an approach), shots in the loop LM3 and no second approach.
+(`learner.report.table_one.recovered`): passes must give the paper's LM1 and LM2, shots LM1 and
+LM3, each exactly once (in the loop the shots reuse the passes' LM1: no second approach).
 
 Run (about 15 minutes on 2 cores)::
 
@@ -28,10 +28,7 @@ from pathlib import Path
 
 from learner import cli
 from learner.discovery.spec import ModuleSpec
-from learner.report.table_one import matches
-
-EXPECTED = {"pass": ("LM1", "LM2"), "shoot": ("LM3",)}
-"""The paper's modules each behaviour must yield."""
+from learner.report.table_one import PAPER_BEHAVIOURS, recovered
 
 
 def _cli(argv: list[str]) -> tuple[int, str]:
@@ -52,18 +49,11 @@ def _specs(folder: Path, names: list[str] | None = None) -> list[ModuleSpec]:
     return [ModuleSpec.from_json(p.read_text()) for p in paths]
 
 
-def _table_one(behavior: str, specs: list[ModuleSpec], with_repertoire: bool) -> bool:
-    found = all(any(matches(s, m) for s in specs) for m in EXPECTED[behavior])
-    if behavior == "shoot" and with_repertoire:  # the approach is known: no second one
-        found = found and not any(matches(s, "LM1") for s in specs)
-    return found
-
-
 def sweep(seeds: list[int], root: Path) -> dict:
     rows = []
     for seed in seeds:
         row = {"seed": seed}
-        for behavior in EXPECTED:
+        for behavior in PAPER_BEHAVIOURS:
             demos, found = root / f"{behavior}{seed}.npz", root / f"{behavior}{seed}"
             code, last = _cli(
                 ["observe", "--behavior", behavior, "--seed", str(seed), "--out", str(demos)]
@@ -71,18 +61,18 @@ def sweep(seeds: list[int], root: Path) -> dict:
             if code == 0:
                 code, last = _cli(["discover", str(demos), "--out", str(found)])
             row[f"discover {behavior}"] = (
-                _table_one(behavior, _specs(found), False) if code == 0 else f"exit {code}: {last}"
+                recovered(behavior, _specs(found), []) if code == 0 else f"exit {code}: {last}"
             )
         run = root / f"run{seed}"
         argv = ["run", "--seed", str(seed), "--stop-after", "discover", "--no-media"]
         code, last = _cli([*argv, "--out", str(run)])
-        for behavior in EXPECTED:
+        for behavior in PAPER_BEHAVIOURS:
             if code:
                 row[f"run {behavior}"] = f"exit {code}: {last}"
                 continue
-            new = json.loads((run / "summary.json").read_text())["behaviors"][behavior]
-            specs = _specs(run / "specs", new["discovery"]["new"])
-            row[f"run {behavior}"] = _table_one(behavior, specs, behavior == "shoot")
+            seen = json.loads((run / "discovery" / f"{behavior}.json").read_text())
+            new, reused = (_specs(run / "specs", seen[k]) for k in ("new", "existing"))
+            row[f"run {behavior}"] = recovered(behavior, new, reused)
         rows.append(row)
         print(json.dumps(row), flush=True)
     columns = [c for c in rows[0] if c != "seed"]

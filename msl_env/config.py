@@ -174,6 +174,8 @@ class SensorConfig:
     occlusion: bool = True
     """The ball or a robot whose centre direction lies inside the silhouette of a nearer robot is
     not seen (a goal is never occluded: it is much wider than a robot)."""
+    noise_scale: float = 1.0
+    """Multiplies every noise std above (a sweep's sensor-noise axis: x 0.5 ... x 4)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -102,8 +102,11 @@ class OmniCamera:
         if noisy:  # drawn for every (agent, object) pair, seen or not, present or not
             noise = rng.standard_normal((3, n, _N_OBJECTS)).tolist()
             odometry_noise = rng.standard_normal((n, 3)).tolist()
-            d0, d1 = sensor.distance_noise, sensor.distance_noise_per_m
-            b0, b1 = sensor.bearing_noise, sensor.bearing_noise_per_m
+            scale = sensor.noise_scale
+            d0, d1 = scale * sensor.distance_noise, scale * sensor.distance_noise_per_m
+            b0, b1 = scale * sensor.bearing_noise, scale * sensor.bearing_noise_per_m
+            odometry_std = scale * sensor.odometry_noise
+            heading_std = scale * sensor.heading_noise
         rows = []
         for i, (_, _, heading, vx, vy, turn) in enumerate(states):
             if not live[i]:
@@ -121,7 +124,7 @@ class OmniCamera:
             if noisy:
                 d_noise, b_noise, h_noise = noise[0][i], noise[1][i], noise[2][i]
                 for j, e in enumerate(odometry_noise[i]):
-                    odometry[j] += e * sensor.odometry_noise
+                    odometry[j] += e * odometry_std
             row = []
             for q, k in enumerate(plan):
                 robot = q in _ROBOTS
@@ -137,7 +140,7 @@ class OmniCamera:
                 if robot:
                     rel_heading = states[k - _ROBOT0][2] - heading
                     if noisy:
-                        rel_heading += h_noise[k] * sensor.heading_noise
+                        rel_heading += h_noise[k] * heading_std
                     row.append(wrap_float(rel_heading))
                 row.append(1.0)
             rows.append(row + odometry + [ready[i]])

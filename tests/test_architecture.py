@@ -3,7 +3,7 @@
 Every ``import`` statement counts, inside functions and under ``TYPE_CHECKING`` too (a cycle
 hidden in a function is still a cycle). `msl_env` (the world) imports neither `demonstrators`
 nor `learner`; `demonstrators` does not import `learner`; inside `learner` the layers follow the
-data flow, observe -> discovery -> act -> loop -> report -> cli, never backwards.
+data flow, observe -> discovery -> act -> loop -> report -> sweep -> cli, never backwards.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ LAYERS = (
     "learner.act",
     "learner.loop",
     "learner.report",
+    "learner.sweep",
     "learner.cli",
 )
 """Lowest first: a module may import from its own layer and the layers below it."""

@@ -4,6 +4,7 @@ Sub-commands (``msl-learn COMMAND --help`` for each):
 
 =================  ==============================================================================
 ``run``            the whole online learning loop: watch, discover, train, integrate, report
+``sweep``          many runs over recording seeds x settings on Ray, and their aggregate
 ``env``            a short demo episode of the environment (optionally saved as a GIF)
 ``observe``        record demonstrations to a ``.npz`` data set
 ``teach``          a person drives the passer with the keyboard; recorded like ``observe``
@@ -31,6 +32,7 @@ import warnings
 # command -> (module with `add_arguments(parser)` and `main(args)`, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("learner.cli.run", "run the whole online learning loop into a run folder"),
+    "sweep": ("learner.cli.sweep", "run the loop over seeds x settings on Ray"),
     "env": ("learner.cli.env", "play a short demo episode of the environment"),
     "observe": ("learner.cli.observe", "record demonstrations to a .npz data set"),
     "teach": ("learner.cli.teach", "drive the passer with the keyboard, recorded as a data set"),

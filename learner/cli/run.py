@@ -21,6 +21,12 @@ from learner.report import write_report
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="runs/latest", help="run folder (default: runs/latest)")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    add_config_arguments(parser)
+    parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags that make a `RunConfig` (`build_config`), shared with ``msl-learn sweep``."""
     parser.add_argument("--quick", action="store_true", help="the ~2 minute smoke-test profile")
     parser.add_argument("--config", metavar="TOML", help="a TOML file of RunConfig sections")
     parser.add_argument(
@@ -32,7 +38,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--behaviors", help="comma-separated behaviours (default: pass,shoot)")
     parser.add_argument("--episodes", type=int, help="demonstrations per behaviour (default 41)")
-    parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
     parser.add_argument("--demonstrator", help="a registered policy or module:Class to watch")
     parser.add_argument(
         "--demos",
@@ -89,7 +94,6 @@ def build_config(args: argparse.Namespace) -> RunConfig:
     named = {
         "behaviors": tuple(args.behaviors.split(",")) if args.behaviors else None,
         "episodes": args.episodes,
-        "seed": args.seed,
         "demonstrator": args.demonstrator,
         "demos": args.demos,
         "eval_trials": args.eval_trials,
@@ -106,6 +110,8 @@ def main(args: argparse.Namespace) -> int:
         root = args.resume
     else:
         config = build_config(args)
+        if args.seed is not None:
+            config = config.with_settings({"seed": args.seed})
         summary = run(args.out, config)
         root = args.out
     for behavior, entry in summary["behaviors"].items():

@@ -69,12 +69,8 @@ def _run_folder(folder: RunFolder) -> dict[str, DiscoveryScore | None]:
         if discovery is None:  # recorded, not watched yet
             continue
         scores[behavior] = score_discovery(
-            [_spec(folder, n) for n in discovery["new"]],
+            [folder.read_spec(n) for n in discovery["new"]],
             DemonstrationSet.load(demos),
-            reused=[_spec(folder, n) for n in discovery["existing"] if folder.spec(n).exists()],
+            reused=[folder.read_spec(n) for n in discovery["existing"] if folder.spec(n).exists()],
         )
     return scores
-
-
-def _spec(folder: RunFolder, name: str) -> ModuleSpec:
-    return ModuleSpec.from_json(folder.spec(name).read_text())

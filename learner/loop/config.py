@@ -17,6 +17,7 @@ from learner.act.options import HierarchyConfig
 from learner.act.practice import PracticeConfig
 from learner.discovery.config import DiscoveryConfig
 from learner.observe.watcher import WatchConfig
+from msl_env import SoccerConfig
 from msl_env.settings import from_dict
 
 STOPS = ("record", "discover", "train")
@@ -46,6 +47,9 @@ class RunConfig:
     dqn: DQNConfig = field(default_factory=DQNConfig)
     practice: PracticeConfig = field(default_factory=PracticeConfig)
     hierarchy: HierarchyConfig = field(default_factory=HierarchyConfig)
+    env: SoccerConfig = field(default_factory=SoccerConfig)
+    """The world: field, robots, camera (``--set env.sensor.noise_scale=2``,
+    ``--set env.sensor.occlusion=false``); demonstrations are recorded and practised in it."""
     media: bool = True
     """Render GIFs of the learned behaviours."""
     stop_after: str | None = None
@@ -92,6 +96,22 @@ class RunConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    def with_settings(self, settings: dict[str, Any]) -> RunConfig:
+        """This configuration with dotted fields replaced (``{"dqn.frames": 30000,
+        "env.sensor.occlusion": False}``); an unknown name raises ValueError naming it."""
+        data = self.to_dict()
+        for key, value in settings.items():
+            *path, name = key.split(".")
+            node = data
+            for part in path:
+                if not isinstance(node.get(part), dict):
+                    raise ValueError(f"unknown setting {key!r}: {part!r} is not a section")
+                node = node[part]
+            if name not in node:
+                raise ValueError(f"unknown setting {key!r}: no field {name!r} there")
+            node[name] = value
+        return RunConfig.from_dict(data)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunConfig:

@@ -18,7 +18,6 @@ from learner.loop.config import RunConfig
 from learner.loop.demos import given_demos
 from learner.loop.stages import BehaviorStages
 from learner.loop.storage import RunFolder
-from msl_env import SoccerConfig
 
 
 def run(root: str | Path, config: RunConfig | None = None, resume: bool = False) -> dict:
@@ -32,7 +31,7 @@ def run(root: str | Path, config: RunConfig | None = None, resume: bool = False)
     if config.demos is not None and not resume:
         given_demos(config.demos, config.behaviors)  # every file checked before anything is learned
     folder.write_json(config.to_dict(), "config.json")
-    env_config = SoccerConfig()
+    env_config = config.env
     summary = (resume and folder.read_json_if_any("summary.json")) or {}
     summary.setdefault("behaviors", {})
     with one_thread():

@@ -121,7 +121,7 @@ class BehaviorStages:
         for behavior in self.config.behaviors[: self.config.behaviors.index(self.behavior)]:
             for name in self.folder.discovery(behavior)["new"]:
                 if name not in names:
-                    untrained.append(ModuleSpec.from_json(self.folder.spec(name).read_text()))
+                    untrained.append(self.folder.read_spec(name))
         return trained + untrained
 
     # ------------------------------------------------------------------------------- stages
@@ -136,6 +136,7 @@ class BehaviorStages:
                 self.config.episodes,
                 seed=self.seed,
                 demonstrator=self.config.demonstrator,
+                config=self.env_config,
                 on_episode=lambda _: bar.update(),
             )
         dataset.save(self.folder.demos(self.behavior))
@@ -143,7 +144,8 @@ class BehaviorStages:
     def discover(self, dataset: DemonstrationSet) -> None:
         config, folder = self.config, self.folder
         existing = self._known_modules()
-        camera = CameraNoise.from_sensor(self.env_config.sensor)
+        recorded_in = SoccerConfig.from_dict(dataset.metadata["env_config"])  # given demos too
+        camera = CameraNoise.from_sensor(recorded_in.sensor)
         with _bar(dataset.n_episodes, f"watch {self.behavior}") as bar:
             watched = watch(
                 dataset,
@@ -177,7 +179,7 @@ class BehaviorStages:
 
     def train(self, name: str, index: int) -> None:
         config, folder = self.config, self.folder
-        spec = ModuleSpec.from_json(folder.spec(name).read_text())
+        spec = folder.read_spec(name)
         with _bar(config.dqn.frames, f"train {name}") as bar:
             module = train_module(
                 spec,

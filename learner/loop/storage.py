@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from learner.act.repertoire import Repertoire
+from learner.discovery.spec import ModuleSpec
 from msl_env.files import atomic_open, atomic_write_text
 
 
@@ -57,6 +58,10 @@ class RunFolder:
 
     def spec(self, name: str) -> Path:
         return self.path("specs", f"{name}.json")
+
+    def read_spec(self, name: str) -> ModuleSpec:
+        """The spec of module `name` (an error naming the file when it is missing or damaged)."""
+        return ModuleSpec.from_json(self.root.joinpath("specs", f"{name}.json").read_text())
 
     def result(self, behavior: str) -> Path:
         return self.path("specs", f"result_{behavior}.json")

@@ -47,12 +47,13 @@ class CameraNoise:
     def from_sensor(cls, sensor: SensorConfig) -> CameraNoise:
         if not sensor.noise:
             return cls(1e-4, 0.0, 1e-4, 0.0, 1e-4)  # a noiseless camera still has a resolution
+        scale = sensor.noise_scale
         return cls(
-            sensor.distance_noise,
-            sensor.distance_noise_per_m,
-            sensor.bearing_noise,
-            sensor.bearing_noise_per_m,
-            sensor.heading_noise,
+            scale * sensor.distance_noise,
+            scale * sensor.distance_noise_per_m,
+            scale * sensor.bearing_noise,
+            scale * sensor.bearing_noise_per_m,
+            scale * sensor.heading_noise,
         )
 
 

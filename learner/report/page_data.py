@@ -93,7 +93,7 @@ def discovered_specs(folder: RunFolder, behaviors: list[str]) -> list[ModuleSpec
         for b in behaviors
         for name in (folder.read_json_if_any("discovery", f"{b}.json") or {}).get("new", [])
     ]
-    return [ModuleSpec.from_json(folder.spec(name).read_text()) for name in names]
+    return [folder.read_spec(name) for name in names]
 
 
 def modules(specs: list[ModuleSpec]) -> list[dict[str, Any]]:

@@ -79,3 +79,17 @@ def describe(spec: ModuleSpec) -> list[tuple[str, str]]:
         goal = ARBITRARY if v.arbitrary else f"{v.centre:.2f} ± {v.tolerance:.2f}"
         rows.append((v.name, f"{goal} ({v.role})"))
     return rows
+
+
+PAPER_BEHAVIOURS: dict[str, tuple[str, ...]] = {"pass": ("LM1", "LM2"), "shoot": ("LM1", "LM3")}
+"""The paper's modules each of its behaviours is made of (shots reuse the passes' LM1)."""
+
+
+def recovered(behavior: str, new: list[ModuleSpec], reused: list[ModuleSpec]) -> bool | None:
+    """Whether watching `behavior` left the repertoire with its paper modules, each matched by
+    exactly one module among the `reused` and the `new` ones (a second approach found while
+    watching shots is a miss); None for a behaviour outside the paper."""
+    if behavior not in PAPER_BEHAVIOURS:
+        return None
+    known = [*reused, *new]
+    return all(sum(matches(s, m) for s in known) == 1 for m in PAPER_BEHAVIOURS[behavior])
