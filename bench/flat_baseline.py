@@ -283,7 +283,7 @@ def train_hierarchy(
         print(f"  module {spec.name} {spec.variable_names}: {modules[-1].stats.frames} decisions")
     task = OptionsTask(modules, result, "pass", hierarchy, partners=partners)
     learner = Hierarchy(task)
-    learner.train(seed=0, eval_every=max(hierarchy.episodes // 6, 1))
+    learner.train(seed=0)
     module_steps = sum(m.stats.frames * DECISION_REPEAT for m in modules)
     return {
         "modules": [m.name for m in modules],

@@ -13,10 +13,14 @@ MODULE_EVALUATION = 30_000
 HIERARCHY_EVALUATION = 40_000
 """The final evaluation of a hierarchy (scenario starts), from the behaviour's seed."""
 LEARNING_CURVE = 50_000
-"""A module's learning-curve points, from its training seed (the same starts at every point)."""
+"""A module's learning-curve points, from its training seed plus the frames at which each is
+taken (every point on starts of its own)."""
 MEDIA = 50_000
 """The attempts rendered to GIFs, from the behaviour's seed."""
 VALUE_RANGE = 70_000
 """The greedy attempts that calibrate a module's value range, from its training seed."""
+STOP_CONFIRMATION = 110_000
+"""The attempts that confirm a learning-curve point high enough to stop training early, plus
+the frames at which the point is taken."""
 HIERARCHY_CURVE = 90_000
 """A hierarchy's learning-curve points, plus the attempt number at which each is taken."""

@@ -2,9 +2,9 @@
 
 `DQNLearner` holds what a double-DQN learner needs (a `QValueActor`, `EGreedyModule`
 exploration, `DQNLoss` with a TD(0) estimator, a `SoftUpdate` target network and Adam), built
-as `DQNConfig` says; module training (`learner.act.modules`) and the flat baseline
-(`bench/flat_baseline.py`) use it. The options hierarchy (`learner.act.hierarchy`) still builds
-its own copy of these pieces (MSE loss, no gradient clipping, its own schedule).
+as `DQNConfig` says; module training (`learner.act.training`), the options hierarchy
+(`learner.act.hierarchy`, exploring per attempt with its own schedule) and the flat baseline
+(`bench/flat_baseline.py`) all use it.
 
 `BestWeights` keeps the weights of the best learning-curve evaluation: DQN's greedy success
 swings from one evaluation to the next (docs/method.md, section 7), so a learner keeps its best
@@ -26,7 +26,8 @@ class DQNConfig:
     """Hyperparameters of a module's value learner."""
 
     frames: int = 40_000
-    """Decisions of practice (each two control steps) in the training budget."""
+    """Decisions of practice (each two control steps) at most: the budget's cap (training
+    stops earlier at `stop_at`)."""
     hidden: tuple[int, ...] = (64, 64)
     """Hidden layer widths of the Q-network."""
     lr: float = 3e-4
@@ -45,8 +46,9 @@ class DQNConfig:
     """Initial exploration rate."""
     eps_end: float = 0.05
     """Final exploration rate."""
-    eps_fraction: float = 0.6
-    """Share of the budget over which exploration anneals linearly."""
+    eps_fraction: float = 0.25
+    """Share of the budget over which exploration anneals linearly (0.6 took twice the env
+    steps to 90 % on the pass turns, docs/method.md section 7)."""
     tau: float = 0.01
     """Soft target-network update rate per gradient step."""
     loss_function: str = "smooth_l1"
@@ -56,16 +58,30 @@ class DQNConfig:
     """Maximum gradient norm per update."""
     checkpoint_every: int = 4_096
     """Frames between checkpoints (when a checkpoint path is given)."""
-    eval_every: int = 2_048
+    eval_every: int = 1_024
     """Frames between learning-curve evaluations."""
     eval_episodes: int = 30
-    """Greedy episodes per learning-curve point (the same seeded starts at every point)."""
+    """Greedy episodes per learning-curve point (each point on starts of its own)."""
+    n_steps: int = 5
+    """Multi-step returns: a transition's target sums this many rewards before bootstrapping
+    (torchrl's `MultiStepTransform` on the replay buffer; 1 is TD(0), which left the pass turns
+    below 90 % on some recordings, docs/method.md section 7)."""
+    stop_at: float | None = 0.95
+    """Training stops before the budget once a learning-curve point reaches this success and
+    `confirm_episodes` further greedy attempts on starts of their own bring the pooled rate to
+    it too (None: always spend the whole budget)."""
+    confirm_episodes: int = 50
+    """Attempts of the confirmation that a curve point high enough to stop is no fluke."""
 
     def __post_init__(self) -> None:
         if self.frames < self.frames_per_batch or self.frames_per_batch < 1:
             raise ValueError(
                 f"frames ({self.frames}) must be >= frames_per_batch ({self.frames_per_batch}) >= 1"
             )
+        if self.n_steps < 1:
+            raise ValueError(f"n_steps must be >= 1, got {self.n_steps}")
+        if self.stop_at is not None and not 0 < self.stop_at <= 1:
+            raise ValueError(f"stop_at must be in (0, 1] or None, got {self.stop_at}")
 
 
 @dataclass
@@ -128,6 +144,11 @@ class DQNLearner:
             torch.nn.utils.clip_grad_norm_(self.loss.parameters(), config.grad_clip)
             self.optimiser.step()
             self.updater.step()
+
+
+def pooled_rate(*evaluations: dict) -> float:
+    """The success rate of several evaluations together (``successes`` over ``episodes``)."""
+    return sum(e["successes"] for e in evaluations) / sum(e["episodes"] for e in evaluations)
 
 
 class BestWeights:

@@ -1,12 +1,14 @@
 """The options hierarchy: a higher-level value learner sequencing the modules and the kick.
 
 The higher level chooses among the options of `learner.act.options.OptionsTask` (every module
-of the repertoire and the kicks) with a torchrl DQN (`DQNLoss`, double DQN, soft target
-updates, a replay buffer) over the SMDP: an option that ran k decisions returns the discounted
-sum of its rewards and bootstraps with gamma^k (torchrl's TD(0) estimator reads
-``steps_to_next_obs``), and the initiation sets are torchrl's action masks. As for modules, the
-weights kept are those of the best learning-curve evaluation (every `eval_every` attempts and
-after the last; each point on seeds of its own, ties to the later).
+of the repertoire and the kicks) with the package's one DQN learner (`learner.act.dqn.DQNLearner`:
+torchrl's `DQNLoss`, double DQN, Huber loss, gradient clipping, soft target updates, a replay
+buffer) over the SMDP: an option that ran k decisions returns the discounted sum of its rewards
+and bootstraps with gamma^k (torchrl's TD(0) estimator reads ``steps_to_next_obs``), and the
+initiation sets are torchrl's action masks. As for modules, the weights kept are those of the
+best learning-curve evaluation (every `eval_every` attempts and after the last; each point on
+seeds of its own, ties to the later). The network is initialised from the training seed, so a
+hierarchy does not depend on what ran before it in the process.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights
+from learner.act.dqn import BestWeights, DQNLearner, pooled_rate
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.repertoire import Repertoire, RepertoireError
@@ -33,20 +35,28 @@ class HierarchyStats:
     env_steps: int = 0
     updates: int = 0
     curve: list[dict] = field(default_factory=list)
+    stopped: bool = False
+    """Training stopped before `HierarchyConfig.episodes`: a curve point and its confirmation
+    reached `HierarchyConfig.stop_at`."""
 
 
 class Hierarchy:
     """The higher-level Q-network over options, with its training and evaluation."""
 
-    def __init__(self, task: OptionsTask, network: torch.nn.Module | None = None):
+    def __init__(self, task: OptionsTask, network: torch.nn.Module | None = None, seed: int = 0):
+        """A fresh network is initialised from `seed` (the training seed, by convention)."""
         from torchrl.modules import MLP
 
         self.task = task
-        self.network = network or MLP(
-            in_features=task.state_size(),
-            out_features=task.n_options,
-            num_cells=list(task.config.hidden),
-        )
+        if network is None:
+            with torch.random.fork_rng():
+                torch.manual_seed(seed)
+                network = MLP(
+                    in_features=task.state_size(),
+                    out_features=task.n_options,
+                    num_cells=list(task.config.hidden),
+                )
+        self.network = network
         self.stats = HierarchyStats()
 
     def choose(self, state: np.ndarray, available: np.ndarray | None = None) -> int:
@@ -74,18 +84,21 @@ class Hierarchy:
             "result_reached": reached,
         }
 
-    def train(
-        self, seed: int = 0, on_episode=None, eval_every: int = 100, eval_episodes: int = 20
-    ) -> HierarchyStats:
-        """`config.episodes` epsilon-greedy attempts, each followed by `updates_per_episode`
-        gradient steps; a learning-curve point every `eval_every` attempts and after the last,
-        whose best weights are kept."""
-        from torchrl.data import LazyTensorStorage, ReplayBuffer
+    def train(self, seed: int = 0, on_episode=None) -> HierarchyStats:
+        """At most `config.episodes` epsilon-greedy attempts, each followed by
+        `updates_per_episode` gradient steps; a learning-curve point (`eval_episodes` greedy
+        attempts) every `eval_every` attempts and after the last, whose best weights are kept;
+        with `HierarchyConfig.stop_at`, training ends at the first point that reaches it and
+        whose confirmation on further attempts agrees (pooled)."""
+        from torchrl.data import Categorical, LazyTensorStorage, ReplayBuffer
 
         c = self.task.config
         torch.manual_seed(seed)
         rng = np.random.default_rng(seed)
-        learner = _OptionLearner(self.network, self.task.n_options, c)
+        dqn = c.learner()
+        learner = DQNLearner.build(
+            self.network, Categorical(self.task.n_options), dqn, c.gamma, 1, "action_mask"
+        )
         buffer = ReplayBuffer(storage=LazyTensorStorage(20_000), batch_size=c.batch_size)
         anneal = max(1, int(c.eps_fraction * c.episodes))
         best = BestWeights()
@@ -95,20 +108,33 @@ class Hierarchy:
             self.stats.env_steps += self.task.env_steps
             buffer.extend(_batch(transitions))
             if len(buffer) >= c.batch_size:
-                learner.update(buffer, c.updates_per_episode)
-                self.stats.updates += c.updates_per_episode
+                learner.gradient_steps(buffer, dqn)
+                self.stats.updates += dqn.updates_per_batch
             self.stats.episodes += 1
             last = episode + 1 == c.episodes
-            if eval_every and ((episode + 1) % eval_every == 0 or last):
-                point = self.evaluate(eval_episodes, seed=seeds.HIERARCHY_CURVE + episode)
+            if c.eval_every and ((episode + 1) % c.eval_every == 0 or last):
+                point = self.evaluate(c.eval_episodes, seed=seeds.HIERARCHY_CURVE + episode)
                 self.stats.curve.append(
-                    {"episodes": episode + 1, "env_steps": self.stats.env_steps, **point}
+                    {**point, "attempts": episode + 1, "env_steps": self.stats.env_steps}
                 )
                 best.offer(point["success_rate"], self.network)
+                self.stats.stopped = self._reached(point, seeds.STOP_CONFIRMATION + episode)
             if on_episode is not None:
                 on_episode(episode)
+            if self.stats.stopped:
+                break
         best.restore(self.network)  # keep the best evaluated weights
         return self.stats
+
+    def _reached(self, point: dict, seed: int) -> bool:
+        """Whether `point` and a confirmation from `seed` reach `stop_at` (pooled)."""
+        c = self.task.config
+        if c.stop_at is None or point["success_rate"] < c.stop_at:
+            return False
+        confirmation = self.evaluate(c.confirm_episodes, seed=seed)
+        rate = pooled_rate(point, confirmation)
+        self.stats.curve[-1]["confirmed"] = rate
+        return rate >= c.stop_at
 
     def _attempt(self, rng: np.random.Generator, eps: float) -> list[OptionTransition]:
         """One epsilon-greedy attempt from a fresh scenario start, as SMDP transitions."""
@@ -126,35 +152,6 @@ class Hierarchy:
             )
             state, mask, done = nxt, next_mask, terminated or truncated
         return transitions
-
-
-class _OptionLearner:
-    """The higher level's double DQN (torchrl `QValueActor` with the initiation sets as action
-    masks, `DQNLoss`, `SoftUpdate`, Adam). A second copy of what `learner.act.dqn.DQNLearner`
-    builds for the modules, differing in MSE loss and no gradient clipping; unifying them
-    changes the learned hierarchies, so it waits for its own measured change."""
-
-    def __init__(self, network: torch.nn.Module, n_options: int, config: HierarchyConfig):
-        from torchrl.data import Categorical
-        from torchrl.modules import QValueActor
-        from torchrl.objectives import DQNLoss, SoftUpdate, ValueEstimators
-
-        spec = Categorical(n_options)
-        actor = QValueActor(
-            network, in_keys=["observation"], spec=spec, action_mask_key="action_mask"
-        )
-        self.loss = DQNLoss(actor, action_space=spec, delay_value=True, double_dqn=True)
-        self.loss.make_value_estimator(ValueEstimators.TD0, gamma=config.gamma)
-        self.updater = SoftUpdate(self.loss, tau=config.tau)
-        self.optimiser = torch.optim.Adam(self.loss.parameters(), lr=config.lr)
-
-    def update(self, buffer, steps: int) -> None:
-        for _ in range(steps):
-            losses = self.loss(buffer.sample())
-            self.optimiser.zero_grad()
-            losses["loss"].backward()
-            self.optimiser.step()
-            self.updater.step()
 
 
 class OptionTransition(NamedTuple):

@@ -37,6 +37,9 @@ class TrainingStats:
     shaping: float = 0.0
     """Weight of the practice's potential; the learned Q includes the potential's future gains,
     so the value of reaching the goal is Q + phi (Ng et al. 1999)."""
+    stopped: bool = False
+    """Training stopped before its budget: a curve point and its confirmation reached
+    `DQNConfig.stop_at` (a resumed run does not train on)."""
 
 
 def _mlp(spec: ModuleSpec, hidden: tuple[int, ...]) -> torch.nn.Module:
@@ -147,7 +150,7 @@ def load_module(repertoire: Repertoire, name: str) -> BehaviorModule:
     network = _mlp(spec, tuple(info.get("hidden", DQNConfig().hidden)))
     repertoire.load_weights(name, network)
     stats = repertoire.stats(name)
-    fields = ("frames", "updates", "curve", "seconds", "resumed_from")
+    fields = ("frames", "updates", "curve", "seconds", "resumed_from", "stopped")
     known = {k: stats[k] for k in fields if k in stats}
     if "value_range" in stats:
         known["value_range"] = tuple(stats["value_range"])

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from learner.act.dqn import DQNConfig
 from learner.act.modules import BehaviorModule
 from learner.act.practice import encode, input_size
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
@@ -58,7 +59,7 @@ class HierarchyConfig:
     """Discount per decision (0.1 s; a 20 s horizon, the attempt's time limit): with a shorter
     horizon a 4 s turn to the goal was worth no more than kicking at once (docs/method.md)."""
     episodes: int = 600
-    """Training attempts."""
+    """Training attempts at most (training stops earlier at `stop_at`)."""
     hidden: tuple[int, ...] = (64, 64)
     lr: float = 1e-3
     batch_size: int = 64
@@ -67,6 +68,32 @@ class HierarchyConfig:
     eps_end: float = 0.05
     eps_fraction: float = 0.6
     tau: float = 0.02
+    eval_every: int = 50
+    """Training attempts between learning-curve points (0: only after the last)."""
+    eval_episodes: int = 20
+    """Greedy attempts per learning-curve point, each point on starts of its own."""
+    stop_at: float | None = 0.95
+    """Training stops before `episodes` once a learning-curve point reaches this success and
+    `confirm_episodes` further attempts bring the pooled rate to it too (None: every attempt)."""
+    confirm_episodes: int = 50
+    """Attempts of the confirmation that a curve point high enough to stop is no fluke."""
+    loss_function: str = "smooth_l1"
+    """TD-error loss, as for modules (`learner.act.dqn.DQNConfig.loss_function`)."""
+    grad_clip: float = 10.0
+    """Maximum gradient norm per update, as for modules."""
+
+    def learner(self) -> DQNConfig:
+        """The higher level's value learner: the modules' `DQNConfig` with these settings (its
+        exploration is per attempt, `learner.act.hierarchy.Hierarchy.train`)."""
+        return DQNConfig(
+            hidden=self.hidden,
+            lr=self.lr,
+            batch_size=self.batch_size,
+            updates_per_batch=self.updates_per_episode,
+            tau=self.tau,
+            loss_function=self.loss_function,
+            grad_clip=self.grad_clip,
+        )
 
 
 _BALL = [

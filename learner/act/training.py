@@ -7,8 +7,12 @@ a `SoftUpdate` target network (`learner.act.dqn.DQNLearner`). The same code trai
 a demonstration yields: only the spec differs.
 
 The weights kept are those of the best learning-curve evaluation (`eval_episodes` greedy
-attempts every `eval_every` frames and at the end, on seeds of their own, ties to the later;
-`learner.act.dqn.BestWeights`).
+attempts every `eval_every` frames and at the end, each point on starts of its own, so a start
+that no policy reaches in time cannot hold every point below a target; ties to the later;
+`learner.act.dqn.BestWeights`). With `DQNConfig.stop_at`, training ends as soon as a curve point
+reaches it and a confirmation on further starts agrees: the budget is a cap, not a target.
+With `DQNConfig.n_steps` > 1 the replay buffer stores n-step transitions (torchrl's
+`MultiStepTransform`; the TD(0) estimator discounts by gamma to the power of the steps).
 
 Training checkpoints every `DQNConfig.checkpoint_every` frames (weights, target, optimiser,
 exploration state, learning curve, best weights so far, RNG states; written atomically). A run
@@ -30,7 +34,7 @@ import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, pooled_rate
 from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.repertoire import atomic_torch_save
@@ -114,13 +118,20 @@ class _Practice:
         """Collect and learn until the budget is spent."""
         from torchrl.collectors import Collector
         from torchrl.data import LazyTensorStorage, ReplayBuffer
+        from torchrl.envs import MultiStepTransform
 
         config, stats = self.config, self.stats
         buffer = ReplayBuffer(
-            storage=LazyTensorStorage(config.buffer_size), batch_size=config.batch_size
+            storage=LazyTensorStorage(config.buffer_size),
+            batch_size=config.batch_size,
+            transform=(
+                MultiStepTransform(config.n_steps, self.practice.gamma)
+                if config.n_steps > 1
+                else None
+            ),
         )
         remaining = config.frames - stats.frames
-        if remaining <= 0:
+        if remaining <= 0 or stats.stopped:
             return
         random_frames = max(0, config.init_random_frames - stats.frames)
         collector = Collector(
@@ -142,29 +153,48 @@ class _Practice:
                     self.learner.gradient_steps(buffer, config)
                     stats.updates += config.updates_per_batch
                 if stats.frames >= next_eval or stats.frames >= config.frames:
-                    self._curve_point()
+                    stats.stopped = self._reached(self._curve_point())
                     next_eval += config.eval_every
                 stats.seconds = time.perf_counter() - self._started
-                if self.path is not None and stats.frames >= next_checkpoint:
+                if self.path is not None and (stats.frames >= next_checkpoint or stats.stopped):
                     _save_checkpoint(self.path, self.learner, stats, self.best)
                     next_checkpoint += config.checkpoint_every
                 if on_progress is not None:
                     on_progress(frames)
+                if stats.stopped:
+                    break
         finally:  # an exception from `on_progress` must not leak workers
             collector.shutdown()
 
-    def _curve_point(self) -> None:
-        """Evaluate the greedy policy on the curve's fixed starts and remember the best."""
+    def _curve_point(self) -> dict:
+        """Evaluate the greedy policy on starts of this point's own and remember the best."""
         module = BehaviorModule(self.spec, self.network, self.stats)
         point = evaluate(
             module,
             self.config.eval_episodes,
-            self.seed + seeds.LEARNING_CURVE,
+            self.seed + seeds.LEARNING_CURVE + self.stats.frames,
             self.practice,
             self.env_config,
         )
         self.stats.curve.append({"frames": self.stats.frames, **point})
         self.best.offer(point["success_rate"], self.network)
+        return point
+
+    def _reached(self, point: dict) -> bool:
+        """Whether `point` and a confirmation on further starts reach `stop_at` (pooled)."""
+        target = self.config.stop_at
+        if target is None or point["success_rate"] < target:
+            return False
+        confirmation = evaluate(
+            BehaviorModule(self.spec, self.network, self.stats),
+            self.config.confirm_episodes,
+            self.seed + seeds.STOP_CONFIRMATION + self.stats.frames,
+            self.practice,
+            self.env_config,
+        )
+        pooled = pooled_rate(point, confirmation)
+        self.stats.curve[-1]["confirmed"] = pooled
+        return pooled >= target
 
     def finish(self) -> TrainingStats:
         self.stats.seconds = time.perf_counter() - self._started

@@ -32,6 +32,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DQNConfig().checkpoint_every,
         help="frames between checkpoints",
     )
+    parser.add_argument(
+        "--stop-at",
+        type=_stop_at,
+        default=DQNConfig().stop_at,
+        help="stop early once the learning curve reaches this success rate, confirmed "
+        "(default %(default)s; 'none' spends the whole budget)",
+    )
+
+
+def _stop_at(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    value = float(text)
+    if not 0 < value <= 1:
+        raise argparse.ArgumentTypeError(f"--stop-at must be in (0, 1] or 'none', got {text}")
+    return value
 
 
 def main(args: argparse.Namespace) -> int:
@@ -44,7 +60,10 @@ def main(args: argparse.Namespace) -> int:
     )
     checkpoint.parent.mkdir(parents=True, exist_ok=True)
     config = dataclasses.replace(
-        DQNConfig(), frames=args.frames, checkpoint_every=args.checkpoint_every
+        DQNConfig(),
+        frames=args.frames,
+        checkpoint_every=args.checkpoint_every,
+        stop_at=args.stop_at,
     )
     with tqdm(total=config.frames, desc=f"train {spec.name}") as bar:
         module = train_module(

@@ -225,13 +225,9 @@ class BehaviorStages:
             self.env_config,
             partners=partners,
         )
-        hierarchy = Hierarchy(task)
+        hierarchy = Hierarchy(task, seed=self.seed)
         with _bar(config.hierarchy.episodes, f"integrate {self.behavior}") as bar:
-            hierarchy.train(
-                seed=self.seed,
-                on_episode=lambda _: bar.update(),
-                eval_every=max(config.hierarchy.episodes // 6, 1),
-            )
+            hierarchy.train(seed=self.seed, on_episode=lambda _: bar.update())
         evaluation = hierarchy.evaluate(
             config.eval_trials, seed=seeds.HIERARCHY_EVALUATION + self.seed
         )

@@ -98,7 +98,7 @@ def test_the_integrated_pass_reaches_the_receiver(passes, pass_modules) -> None:
         pass_modules, result, "pass", HierarchyConfig(), partners={"receiver": "receive"}
     )
     hierarchy = Hierarchy(task)
-    hierarchy.train(seed=0, eval_every=100)
+    hierarchy.train(seed=0)
     assert hierarchy.evaluate(100, seed=7_000)["successes"] >= 85
 
 

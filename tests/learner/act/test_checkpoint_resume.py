@@ -28,18 +28,18 @@ APPROACH = ModuleSpec(
 
 
 def test_a_killed_training_resumes_from_its_checkpoint_and_reaches_the_goal(tmp_path: Path) -> None:
-    """`msl-learn train-module` (12,288 decisions, a checkpoint every 1,024) is SIGKILLed after
-    its third checkpoint; the same command then resumes from the checkpoint (the frames already
-    counted are not practised again: the final count is the budget) and the module reaches the
-    approach goal in >= 27 of 30 seeded random starts, as an uninterrupted run of this budget
-    does (30 of 30 measured)."""
+    """`msl-learn train-module` (12,288 decisions, no early stop, a checkpoint every 1,024) is
+    SIGKILLed after its third checkpoint; the same command then resumes from the checkpoint (the
+    frames already counted are not practised again: the final count is the budget) and the
+    module reaches the approach goal in >= 27 of 30 seeded random starts, as an uninterrupted
+    run of this budget does (30 of 30 measured)."""
     spec_path = tmp_path / "LM1.json"
     spec_path.write_text(APPROACH.to_json())
     repertoire, checkpoint = tmp_path / "rep", tmp_path / "LM1.pt"
     command = [
         sys.executable, "-m", "learner.cli", "train-module", str(spec_path),
         "--repertoire", str(repertoire), "--frames", "12288", "--checkpoint-every", "1024",
-        "--checkpoint", str(checkpoint), "--trials", "10",
+        "--checkpoint", str(checkpoint), "--trials", "10", "--stop-at", "none",
     ]  # fmt: skip
     env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "MPLBACKEND": "Agg"}
     process = subprocess.Popen(

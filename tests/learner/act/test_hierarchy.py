@@ -124,3 +124,28 @@ def test_a_stored_hierarchy_loads_with_the_same_options_and_values(tmp_path, tas
     with pytest.raises(ValueError, match="needs modules"):
         load_hierarchy(repertoire, "SHOOT", task.modules[:1], HierarchyConfig())
     loaded.task.soccer.close()
+
+
+def test_a_fresh_network_depends_on_its_seed_not_on_what_ran_before(task) -> None:
+    """Two hierarchies of seed 3, one built after other draws of torch's global generator, have
+    the same initial weights (a hierarchy trained late in a process is the one trained alone);
+    seed 4 gives others; building one leaves the global generator where it was."""
+    first = Hierarchy(task, seed=3)
+    torch.rand(1000)
+    state = torch.get_rng_state()
+    again = Hierarchy(task, seed=3)
+    assert torch.equal(state, torch.get_rng_state())
+    other = Hierarchy(task, seed=4)
+    weights = [next(iter(h.network.parameters())) for h in (first, again, other)]
+    assert torch.equal(weights[0], weights[1]) and not torch.equal(weights[0], weights[2])
+
+
+def test_the_higher_level_learns_with_the_modules_dqn_settings() -> None:
+    """The hierarchy's learner is the modules' `DQNConfig` with its own rate, batch, updates,
+    target rate, Huber loss and gradient clipping."""
+    config = HierarchyConfig(lr=2e-3, batch_size=32, updates_per_episode=4, tau=0.05)
+    learner = config.learner()
+    assert (learner.lr, learner.batch_size, learner.updates_per_batch, learner.tau) == (
+        2e-3, 32, 4, 0.05,
+    )  # fmt: skip
+    assert learner.loss_function == "smooth_l1" and learner.grad_clip == config.grad_clip

@@ -1,0 +1,57 @@
+"""Module training's budget options (`learner.act.training`): stopping early once a confirmed
+learning-curve point reaches `DQNConfig.stop_at`, and n-step returns on the replay buffer."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from learner.act.dqn import DQNConfig
+from learner.act.training import train_module
+from learner.discovery.spec import ModuleSpec, VariableGoal
+
+torch.set_num_threads(1)
+NEAR = ModuleSpec(
+    "LM1",
+    (
+        VariableGoal("ball_distance", "reach", 0.04, 0.05, 1.0),
+        VariableGoal("ball_angle", "reach", 0.0, 0.17, 0.6),
+    ),
+    behavior="pass",
+)
+BUDGET = DQNConfig(
+    frames=6_144, init_random_frames=256, eval_every=512, eval_episodes=10, confirm_episodes=10
+)
+
+
+def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path) -> None:
+    """With `stop_at` 0.3 the approach stops at the first curve point whose 10 attempts and 10
+    confirming ones reach 30 % together, before the budget; the stop is recorded (pooled rate
+    on the point) and a resumed training from its checkpoint does not train on."""
+    checkpoint = tmp_path / "LM1.pt"
+    config = DQNConfig(**{**BUDGET.__dict__, "stop_at": 0.3, "checkpoint_every": 10**6})
+    module = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
+    stats = module.stats
+    assert stats.stopped and stats.frames < config.frames
+    last = stats.curve[-1]
+    assert last["frames"] == stats.frames and last["success_rate"] >= 0.3
+    assert last["confirmed"] >= 0.3
+    assert all("confirmed" not in p or p["confirmed"] < 0.3 for p in stats.curve[:-1])
+    again = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
+    assert again.stats.frames == stats.frames and again.stats.curve == stats.curve
+
+
+def test_without_a_target_the_whole_budget_is_spent() -> None:
+    module = train_module(NEAR, DQNConfig(**{**BUDGET.__dict__, "frames": 1_024}), seed=1)
+    assert not module.stats.stopped and module.stats.frames == 1_024
+
+
+def test_n_step_returns_train_and_bad_budgets_are_refused() -> None:
+    """Three-step transitions from torchrl's `MultiStepTransform` train a module (its greedy
+    attempts are evaluated on the curve); n_steps 0 and a target outside (0, 1] are refused."""
+    module = train_module(NEAR, DQNConfig(**{**BUDGET.__dict__, "frames": 1_024, "n_steps": 3}))
+    assert module.stats.frames == 1_024 and module.stats.updates > 0
+    with pytest.raises(ValueError, match="n_steps must be >= 1, got 0"):
+        DQNConfig(n_steps=0)
+    with pytest.raises(ValueError, match=r"stop_at must be in \(0, 1\] or None, got 1.5"):
+        DQNConfig(stop_at=1.5)
