@@ -2,7 +2,7 @@
 
 A run with seed s records behaviour number k from ``s + BEHAVIOR_STRIDE * k``; within a
 behaviour each stream below is offset from that seed, so evaluations never replay the starts
-that training saw and the learning curve compares every point on the same starts. The offsets
+that training saw, and each learning-curve point is taken on starts of its own. The offsets
 are far apart so that no two streams overlap for any realistic number of attempts.
 """
 

@@ -138,14 +138,14 @@ def _relational(
     r, rb = geometry.robot_radius, geometry.ball_radius
     to_subject = np.exp(-1j * heading)
     seen_ball = (ball - origin) * to_subject
-    ball_angle = np.angle(seen_ball)
+    ball_angle = wrap_angle(np.angle(seen_ball))  # np.angle gives -pi for a -0.0 imaginary part
     columns = [np.abs(seen_ball) - r - rb, ball_angle]
     others = [("receiver", receiver, 2 * r, r + rb)]
     others += [(name, goals[name], r, rb) for name in ("goal", "own_goal")]
     with np.errstate(invalid="ignore"):
         for _, centre, offset, ball_offset in others:
             seen = (centre - origin) * to_subject
-            angle = np.angle(seen)
+            angle = wrap_angle(np.angle(seen))
             columns += [
                 np.abs(seen) - offset,
                 angle,

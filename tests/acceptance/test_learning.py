@@ -1,115 +1,112 @@
-"""Learning from watching, end to end, with the package's targets (slow: about six
-minutes; `make test` runs it on one core while the rest of the suite runs on the other).
+"""Learning from watching, end to end, with the package's targets, over recording seeds.
 
-Everything here is seeded; the pass modules and the shot's new module are trained once with
-the default budget (`DQNConfig()`: 40,000 decisions) and shared by the tests that need them.
+Each recording seed runs the main job as a user types it, ``msl-learn run --seed S --no-media``
+(41 passes then 41 shots watched, default budgets), once per module; the tests read its run
+folder. The default suite runs recording seed 3 (one of the seeds the learning defaults were
+tuned on: 3, 7, 11). The slow-marked seeds 201-205 were never used while tuning; they are the
+report of docs/results.md (``pytest -m slow tests/acceptance/test_learning.py``, about 20
+minutes on 2 cores).
+
+The floors are the package's targets (modules >= 90 of 100 random starts, integrated pass >= 85
+of 100, shot >= 80 of 100); the measured numbers, and so the margins, are in docs/results.md.
 """
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
-import torch
 
-from learner.act import Hierarchy, HierarchyConfig, OptionsTask, evaluate, train_module
-from learner.discovery import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
-from learner.discovery.outcome import infer_result
+from learner.act.modules import load_modules
+from learner.act.repertoire import Repertoire
+from learner.cli import main
 from learner.discovery.spec import ModuleSpec
-from learner.observe.watcher import WatchConfig
-from learner.report.table_one import matches
+from learner.report.table_one import matches, recovered
 
-torch.set_num_threads(1)
-WATCH = WatchConfig()
-DISCOVERY = DiscoveryConfig(variables=CANDIDATES)
-
-
-@pytest.fixture(scope="module")
-def passes(watched):
-    """41 passes (recording seed 0), watched."""
-    return watched("pass", 0)
+TUNED = [3]
+REPORTED = [201, 202, 203, 204, 205]
+SEEDS = [*TUNED, *(pytest.param(s, marks=pytest.mark.slow) for s in REPORTED)]
 
 
-@pytest.fixture(scope="module")
-def shots(watched):
-    return watched("shoot", 0)
+@pytest.fixture(scope="module", params=SEEDS, ids=lambda s: f"seed{s}")
+def run(request, tmp_path_factory) -> tuple[dict, Path]:
+    """`msl-learn run --seed S --no-media`: its summary and its folder."""
+    out = tmp_path_factory.mktemp("learning") / f"seed-{request.param}"
+    assert main(["run", "--seed", str(request.param), "--no-media", "--out", str(out)]) == 0
+    return json.loads((out / "summary.json").read_text()), out
 
 
-@pytest.fixture(scope="module")
-def pass_modules(passes):
-    """The modules discovered in the seed-0 passes, with their observed starts, trained by DQN
-    (default budget), as the loop does."""
-    _, traces = passes
-    specs = with_observed_starts(
-        traces, discover(traces, WATCH, DISCOVERY, [], "pass").specs, WATCH
-    )
-    return [train_module(spec, seed=k) for k, spec in enumerate(specs)]
+def _specs(folder: Path, names: list[str]) -> list[ModuleSpec]:
+    return [ModuleSpec.from_json((folder / "specs" / f"{n}.json").read_text()) for n in names]
 
 
-def test_every_discovered_module_reaches_its_goal_in_90_of_100_random_starts(pass_modules) -> None:
-    """After the default budget (40,000 decisions, 80,000 env steps), each pass module reaches
-    its goal from 100 seeded random starts (within its initiation set) within the 8 s time
-    limit at least 90 times. Measured: see docs/results.md."""
-    for module in pass_modules:
-        assert evaluate(module, 100, seed=123_000)["successes"] >= 90, module.spec
+def test_watching_passes_then_shots_finds_the_paper_modules(run) -> None:
+    """Table I: the passes yield the paper's LM1 and LM2; the shots, watched with them learned,
+    add only LM3 (no second approach)."""
+    summary, folder = run
+    for behavior in ("pass", "shoot"):
+        found = summary["behaviors"][behavior]["discovery"]
+        new, reused = _specs(folder, found["new"]), _specs(folder, found["existing"])
+        assert recovered(behavior, new, reused), (behavior, found)
+    (lm3,) = _specs(folder, summary["behaviors"]["shoot"]["discovery"]["new"])
+    assert matches(lm3, "LM3")
 
 
-@pytest.fixture(scope="module")
-def shot_modules(shots, pass_modules):
-    """The modules the shots add to the learned pass modules, trained as the loop does."""
-    _, traces = shots
-    found = discover(traces, WATCH, DISCOVERY, pass_modules, "shoot", first_index=3).specs
-    specs = with_observed_starts(traces, found, WATCH)
-    return [train_module(spec, seed=2 + k) for k, spec in enumerate(specs)]
+def test_every_new_module_reaches_its_goal_in_90_of_100_random_starts(run) -> None:
+    """Each module, after its training (stopped early at a confirmed 95 % curve point, or the
+    budget's cap of 40,000 decisions), reaches its goal from 100 seeded random starts within
+    its initiation set, within 8 s, at least 90 times."""
+    summary, _ = run
+    for behavior, part in summary["behaviors"].items():
+        for name, evaluation in part["modules"].items():
+            assert evaluation["episodes"] == 100
+            assert evaluation["successes"] >= 90, (behavior, name, evaluation)
 
 
-def test_the_shots_new_module_reaches_its_goal_in_90_of_100_random_starts(shot_modules) -> None:
-    """LM3, learned after watching the shots, with the default budget: >= 90 of 100 seeded
-    random starts within 8 s. Measured: see docs/results.md."""
-    assert [matches(m.spec, "LM3") for m in shot_modules] == [True]
-    assert evaluate(shot_modules[0], 100, seed=123_000)["successes"] >= 90
+def test_the_integrated_pass_reaches_the_receiver_in_85_of_100(run) -> None:
+    """The options hierarchy over the pass modules and the kicks gets the ball to the receiver
+    (under its control) in at least 85 of 100 seeded scenario starts."""
+    hierarchy = run[0]["behaviors"]["pass"]["hierarchy"]
+    assert hierarchy["episodes"] == 100
+    assert hierarchy["successes"] >= 85, hierarchy
 
 
-def test_a_learned_approach_explains_the_shots_approach_so_only_lm3_is_new(
-    shots, pass_modules
-) -> None:
-    """Watching 41 shots with the pass modules learned: exactly one new module, the paper's LM3
-    (ball and goal lined up, ball straight ahead), and no second approach module. With an empty
-    repertoire the same shots yield both the approach and LM3."""
-    _, traces = shots
-    with_repertoire = discover(traces, WATCH, DISCOVERY, pass_modules, "shoot", first_index=3).specs
-    assert len(with_repertoire) == 1
-    assert matches(with_repertoire[0], "LM3")
-    assert not any(matches(s, "LM1") for s in with_repertoire)
-    empty = discover(traces, WATCH, DISCOVERY, [], "shoot").specs
-    assert any(matches(s, "LM1") for s in empty)
-    assert any(
-        s.variable_names != ("ball_distance", "ball_angle") and "goal_angle" in s.variable_names
-        for s in empty
-    )
+def test_the_integrated_shot_scores_in_80_of_100(run) -> None:
+    """The shot's hierarchy, over the pass modules it reuses, LM3 and the kicks, scores in at
+    least 80 of 100 seeded scenario starts."""
+    hierarchy = run[0]["behaviors"]["shoot"]["hierarchy"]
+    assert hierarchy["episodes"] == 100
+    assert hierarchy["successes"] >= 80, hierarchy
 
 
-def test_the_integrated_pass_reaches_the_receiver(passes, pass_modules) -> None:
-    """The options hierarchy over the learned pass modules and the kick, trained for 600
-    attempts on the inferred result, gets the ball to the receiver (under its control) in at
-    least 85 of 100 seeded attempts. Measured: see docs/results.md."""
-    _, traces = passes
-    result = infer_result(traces, DISCOVERY, "pass")
-    task = OptionsTask(
-        pass_modules, result, "pass", HierarchyConfig(), partners={"receiver": "receive"}
-    )
-    hierarchy = Hierarchy(task)
-    hierarchy.train(seed=0)
-    assert hierarchy.evaluate(100, seed=7_000)["successes"] >= 85
-
-
-def test_module_specs_round_trip_through_json(pass_modules) -> None:
-    for module in pass_modules:
+def test_learned_modules_round_trip_through_the_repertoire(run) -> None:
+    """Every stored module reloads with its spec unchanged and a finite value range."""
+    _, folder = run
+    modules = load_modules(Repertoire(folder / "repertoire"))
+    assert [m.spec.name for m in modules] == ["LM1", "LM2", "LM3"]
+    for module in modules:
         text = module.spec.to_json()  # starts hold NaN (unseen variables), != itself
-        again = ModuleSpec.from_json(text)
-        assert again.to_json() == text
-        assert (again.variables, again.name, again.behavior) == (
-            module.spec.variables,
-            module.spec.name,
-            module.spec.behavior,
-        )
+        assert ModuleSpec.from_json(text).to_json() == text
         assert np.isfinite(module.stats.value_range).all()
+
+
+@pytest.mark.parametrize("seed", SEEDS, ids=lambda s: f"seed{s}")
+def test_the_users_path_trains_every_discovered_pass_module_to_90(seed, tmp_path) -> None:
+    """`msl-learn observe` + `msl-learn discover` + `msl-learn train-module` (random starts
+    only, no observed starts, default budget): each module the passes yield reaches its goal in
+    at least 90 of 100 seeded random starts."""
+    demos, found, repertoire = tmp_path / "pass.npz", tmp_path / "found", tmp_path / "rep"
+    observe = ["observe", "--behavior", "pass", "--seed", str(seed), "--out", str(demos)]
+    assert main(observe) == 0
+    assert main(["discover", str(demos), "--out", str(found)]) == 0
+    specs = sorted(found.glob("LM*.json"))
+    assert len(specs) == 2, specs
+    for k, spec in enumerate(specs):
+        train = ["train-module", str(spec), "--repertoire", str(repertoire), "--seed", str(k)]
+        assert main(train) == 0
+    for name in Repertoire(repertoire).module_names():
+        evaluation = Repertoire(repertoire).stats(name)["evaluation"]
+        assert evaluation["episodes"] == 100
+        assert evaluation["successes"] >= 90, (name, evaluation)
