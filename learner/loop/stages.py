@@ -41,6 +41,7 @@ from learner.discovery.watching import discovery_summary, stable_since, watch
 from learner.loop.config import RunConfig
 from learner.loop.demos import given_demos
 from learner.loop.storage import RunFolder
+from learner.observe.explained import attention_share
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import EpisodeTrace
 from msl_env import SoccerConfig
@@ -87,7 +88,11 @@ class BehaviorStages:
         self._once("discover", lambda: self.discover(dataset))
         disc = self.folder.discovery(self.behavior)
         entry = {
-            "discovery": {k: disc[k] for k in ("existing", "new", "stable_since_episode")},
+            "discovery": {
+                k: disc.get(k)
+                for k in ("existing", "new", "stable_since_episode", "attention_share")
+            },
+            "result": None if disc["result"] is None else _result_names(disc["result"]),
             "modules": {},
             "hierarchy": None,
             "training_env_steps": 0,
@@ -173,6 +178,7 @@ class BehaviorStages:
             "nothing_new_because": watched.found.reason if not specs else None,
             "segmentation": score_set(dataset, watched.traces, existing, config.watch),
             "score": discovery_score(specs, dataset, [_spec_of(m) for m in existing]),
+            "attention_share": attention_share(watched.traces, existing, config.watch),
         }
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
         self._save_traces(watched.traces, existing)
@@ -286,6 +292,11 @@ class BehaviorStages:
         if integrated:
             steps += self.folder.hierarchy(self.behavior)["stats"]["env_steps"]
         return int(steps)
+
+
+def _result_names(result: dict) -> list[str]:
+    """The variables of an inferred result, from its spec's dict."""
+    return [v["name"] for v in result["variables"]]
 
 
 def _spec_of(module: BehaviorModule | ModuleSpec) -> ModuleSpec:

@@ -8,10 +8,12 @@
 `suppression`      module reliability and suppressed attention (eqs. 6-9)
 `motion`           the demonstrator acting, and recognised kicks
 `watcher`          all of the above per sample (`Watcher`) or per recorded set (`watch_set`)
+`explained`        the attention that known modules explain, before and after suppression
 =================  ============================================================================
 """
 
 from learner.observe.attention import AttentionConfig, OnlineAttention, degree_of_attention
+from learner.observe.explained import attention_share, explained_segments
 from learner.observe.feature_noise import CameraNoise, feature_noise_std
 from learner.observe.features import (
     ANGULAR,
@@ -36,8 +38,10 @@ __all__ = [
     "SuppressionConfig",
     "WatchConfig",
     "Watcher",
+    "attention_share",
     "degree_of_attention",
     "demonstrator_features",
+    "explained_segments",
     "feature_index",
     "feature_noise_std",
     "own_features",

@@ -130,6 +130,14 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
             f"{_goals(describe(result)) if result else 'none'}.",
             "",
         ]
+        share = disc.get("attention_share")
+        if share:
+            lines += [
+                f"Attention above the threshold in the {share['samples']} samples that known "
+                f"modules explain: {share['before']:.1%} before suppression, "
+                f"{share['after']:.1%} after.",
+                "",
+            ]
         if not disc["new"] and disc.get("nothing_new_because"):
             lines += [f"No new module: {disc['nothing_new_because']}.", ""]
         if seg:

@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parents[3]
 
 def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run: Path) -> None:
     """Both behaviours pass through record, discover, (train), hierarchy; the folder holds the
-    configuration, the summary with evaluations and trial counts, the repertoire with the
-    hierarchies, the figures and the report with Table I."""
+    configuration, the summary with evaluations and trial counts, the inferred result and the
+    attention the known modules explain (the shots, watched with the pass modules), the
+    repertoire with the hierarchies, the figures and the report with Table I."""
     done = set(json.loads((quick_run / "state.json").read_text())["done"])
     for behavior in ("pass", "shoot"):
         assert {f"{behavior}:record", f"{behavior}:discover", f"{behavior}:hierarchy"} <= done
@@ -37,6 +38,10 @@ def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run:
     for entry in summary["behaviors"].values():
         assert entry["hierarchy"]["episodes"] == RunConfig.quick().eval_trials
         assert entry["training_env_steps"] > 0
+    assert summary["behaviors"]["pass"]["discovery"]["attention_share"] is None  # nothing known
+    share = summary["behaviors"]["shoot"]["discovery"]["attention_share"]
+    assert share["samples"] > 0 and 0 <= share["after"] <= share["before"] <= 1
+    assert summary["behaviors"]["pass"]["result"] == ["ball_receiver_distance"]
     index = json.loads((quick_run / "repertoire" / "repertoire.json").read_text())
     assert {"PASS", "SHOOT"} <= set(index["modules"])
     report = (quick_run / "report.md").read_text()
