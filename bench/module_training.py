@@ -29,9 +29,16 @@ tests).
    for resolution (the evaluations use their own envs and no torch RNG, so training is
    unchanged) and stop once 90 % is reached.
 
-Run it (about 6 minutes on a shared 2-core machine; ``--quick``: a 35 s smoke run)::
+4. The learner's choices, on the pass turn (Table I's LM2, the slowest module) of the passes
+   recorded at each of ``--recordings`` (the seeds the defaults were tuned on: 3, 7, 11), training
+   seed 0: the previous defaults (TD(0), exploration annealed over 60 % of the budget, the
+   whole budget spent), 5-step returns with exploration over 25 % (the whole budget), and the
+   defaults (that, stopping at a confirmed 95 % curve point): env steps to the first 90 % curve
+   point, env steps spent, wall, greedy success over 100 seeded random starts.
 
-    SDL_VIDEODRIVER=dummy .venv/bin/python bench/module_training.py [--seeds 3] [--quick]
+Run it (about 15 minutes on a shared 2-core machine; ``--quick``: a 35 s smoke run)::
+
+    SDL_VIDEODRIVER=dummy .venv/bin/python bench/module_training.py [--recordings 3,7,11]
 """
 
 from __future__ import annotations
@@ -148,8 +155,16 @@ def first_reach(curve: list[dict], target: float = TARGET) -> int | None:
     return next((i for i, p in enumerate(curve) if p["success_rate"] >= target), None)
 
 
-def pass_specs(episodes: int) -> list[ModuleSpec]:
-    data = record("pass", episodes, seed=0)
+LEARNER_VARIANTS = {
+    "TD(0), eps over 60 %, whole budget": {"n_steps": 1, "eps_fraction": 0.6, "stop_at": None},
+    "5-step, eps over 25 %, whole budget": {"stop_at": None},
+    "default: and stop at 95 %": {},
+}
+"""Part 4: `DQNConfig` overrides against the defaults (5-step, eps over 25 %, stop at 95 %)."""
+
+
+def pass_specs(episodes: int, seed: int = 0) -> list[ModuleSpec]:
+    data = record("pass", episodes, seed=seed)
     traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
     config = RunConfig()
     specs = discover(traces, config.watch, DiscoveryConfig(variables=CANDIDATES), [], "pass").specs
@@ -205,6 +220,26 @@ def steps_to_target(spec: ModuleSpec, seed: int, dqn: DQNConfig, share: float) -
     return None if k is None else module.stats.curve[k]["frames"] * DECISION_REPEAT
 
 
+def learner_variants(dqn: DQNConfig, recordings: list[int], trials: int) -> None:
+    """Part 4: the pass turn of each recording under each of `LEARNER_VARIANTS`."""
+    print("\nthe pass turn (paper LM2) under the learner's variants, training seed 0")
+    columns = ("steps to 90%", "steps", "wall", "final")
+    print(f"{'recording':>9} {'variant':<38} " + " ".join(f"{c:>12}" for c in columns))
+    for recording in recordings:
+        turn = next((s for s in pass_specs(41, recording) if matches(s, "LM2")), None)
+        if turn is None:
+            print(f"{recording:>9} no discovered spec matches Table I's LM2")
+            continue
+        for label, overrides in LEARNER_VARIANTS.items():
+            run = full_run(turn, 0, dataclasses.replace(dqn, **overrides), trials)
+            final = f"{run['final']['successes']}/{run['final']['episodes']}"
+            wall = f"{run['wall']:.0f} s"
+            print(
+                f"{recording:>9} {label:<38} {fmt_steps(run['steps90']):>12} "
+                f"{run['steps']:>12,} {wall:>12} {final:>12}"
+            )
+
+
 def fmt_steps(steps: float | None) -> str:
     return "never" if steps is None else f"{steps:,.0f}"
 
@@ -213,6 +248,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, default=3, help="training seeds of part 3")
     parser.add_argument("--trials", type=int, default=100, help="final greedy evaluations")
+    parser.add_argument("--recordings", default="3,7,11", help="recording seeds of part 4")
     parser.add_argument("--quick", action="store_true", help="tiny budgets: a smoke run")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -220,7 +256,7 @@ def main() -> None:
     began = time.perf_counter()
     if args.quick:
         dqn = DQNConfig(frames=512, init_random_frames=128, eval_every=256)
-        args.seeds, args.trials = 1, 10
+        args.seeds, args.trials, args.recordings = 1, 10, "3"
     else:
         dqn = DQNConfig()
     fine = dataclasses.replace(dqn, eval_every=min(512, dqn.eval_every // 2))
@@ -300,6 +336,7 @@ def main() -> None:
             print("* over the seeds that reached 90 % within the budget only")
         if means[0.0] is not None and means[0.5] is not None:
             print(f"ratio random only / observed = {means[0.0] / means[0.5]:.2f}")
+    learner_variants(dqn, [int(r) for r in args.recordings.split(",")], args.trials)
 
     print(f"\ntotal {time.perf_counter() - began:.0f} s")
     print("command: " + shlex.join([sys.executable, *sys.argv]))
