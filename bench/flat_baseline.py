@@ -15,16 +15,17 @@ Both learn on the same torchrl stack and are scored by the same test:
 - flat: one DQN from the observer's full observation to one action per decision, trained for the
   hierarchy's env steps (``--budget-factor`` times them). The state: every entry of the observer's
   ``soccer_v0`` observation, normalised (distances / 5 m, each bearing and heading as its sine and
-  cosine, odometry over the top speed and turn rate, flags as they are); 28 inputs. The actions: the
-  14 motion primitives of `learner.act.primitives` (one decision, two control steps) and the
+  cosine, odometry over the top speed and turn rate, flags as they are); 28 inputs. The actions:
+  the 14 motion primitives of `learner.act.primitives` (one decision, two control steps) and the
   hierarchy's kick options (`HierarchyConfig.kick_powers`, with the same line-up and watching the
-  ball afterwards). It *is* `OptionsTask` with every primitive as an option that lasts one decision
-  and no modules: the same starts (the observer in the passer's place, the receiver playing
-  ``receive``), the same kick initiation set (passed as the action mask, as to the hierarchy), the
-  same reward (the inferred result reproduced: +1 at the end, minus `HierarchyConfig.step_cost` per
-  decision), the same 20 s limit. Learner: torchrl's `Collector` over a `GymWrapper`, `QValueActor`
-  on an `MLP` (64, 64), `EGreedyModule` (annealed over 60 % of the budget's env steps),
-  `ReplayBuffer` on `LazyTensorStorage`, `DQNLoss` (double DQN, smooth L1, TD(0),
+  ball afterwards). It *is* `OptionsTask` with every primitive as an option that lasts one
+  decision and no modules: the same starts (the observer in the passer's place, the receiver
+  playing ``receive``), the same kick initiation set (passed as the action mask, as to the
+  hierarchy), the same reward (the inferred result reproduced: +1 at the end, minus
+  `HierarchyConfig.step_cost` per decision), the same 20 s limit. Learner: torchrl's `Collector`
+  over a `GymWrapper`, `QValueActor` on an `MLP` (64, 64), `EGreedyModule` (annealed over
+  `DQNConfig.eps_fraction` of the budget's env steps), the modules' replay buffer
+  (`learner.act.dqn.replay_buffer`: n-step transitions), `DQNLoss` (double DQN, smooth L1,
   `HierarchyConfig.gamma` per decision as the hierarchy's), `SoftUpdate`: ``DQNConfig()``'s batch,
   learning rate, updates per collected frame, buffer and gradient clipping, as `train_module` uses
   them.
@@ -61,7 +62,7 @@ from gymnasium import spaces
 from demonstrators import record
 from learner import seeds
 from learner.act import Hierarchy, HierarchyConfig, OptionsTask, train_module
-from learner.act.dqn import BestWeights, DQNConfig, DQNLearner
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, replay_buffer
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
 from learner.discovery import CANDIDATES, DiscoveryConfig, discover, with_observed_starts
@@ -187,7 +188,6 @@ def train_flat(
     it first reached `hierarchy_rate` on the `test` attempts (episodes, first seed) and the
     test of its best curve point."""
     from torchrl.collectors import Collector
-    from torchrl.data import LazyTensorStorage, ReplayBuffer
     from torchrl.envs import GymWrapper
     from torchrl.modules import MLP
 
@@ -209,7 +209,7 @@ def train_flat(
         action_mask_key="action_mask",
     )
     greedy = learner.greedy
-    buffer = ReplayBuffer(storage=LazyTensorStorage(dqn.buffer_size), batch_size=dqn.batch_size)
+    buffer = replay_buffer(dqn, gamma)  # n-step transitions, as the modules' practice
     collector = Collector(
         env,
         learner.policy,

@@ -146,6 +146,19 @@ class DQNLearner:
             self.updater.step()
 
 
+def replay_buffer(config: DQNConfig, gamma: float):
+    """The replay buffer `config` asks for: `buffer_size` transitions sampled in batches of
+    `batch_size`, stored as `n_steps`-step transitions (torchrl's `MultiStepTransform`)."""
+    from torchrl.data import LazyTensorStorage, ReplayBuffer
+    from torchrl.envs import MultiStepTransform
+
+    return ReplayBuffer(
+        storage=LazyTensorStorage(config.buffer_size),
+        batch_size=config.batch_size,
+        transform=MultiStepTransform(config.n_steps, gamma) if config.n_steps > 1 else None,
+    )
+
+
 def pooled_rate(*evaluations: dict) -> float:
     """The success rate of several evaluations together (``successes`` over ``episodes``)."""
     return sum(e["successes"] for e in evaluations) / sum(e["episodes"] for e in evaluations)

@@ -34,7 +34,7 @@ import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, pooled_rate
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, pooled_rate, replay_buffer
 from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.repertoire import atomic_torch_save
@@ -117,19 +117,9 @@ class _Practice:
     def run(self, env, on_progress: Callable[[int], None] | None) -> None:
         """Collect and learn until the budget is spent."""
         from torchrl.collectors import Collector
-        from torchrl.data import LazyTensorStorage, ReplayBuffer
-        from torchrl.envs import MultiStepTransform
 
         config, stats = self.config, self.stats
-        buffer = ReplayBuffer(
-            storage=LazyTensorStorage(config.buffer_size),
-            batch_size=config.batch_size,
-            transform=(
-                MultiStepTransform(config.n_steps, self.practice.gamma)
-                if config.n_steps > 1
-                else None
-            ),
-        )
+        buffer = replay_buffer(config, self.practice.gamma)
         remaining = config.frames - stats.frames
         if remaining <= 0 or stats.stopped:
             return

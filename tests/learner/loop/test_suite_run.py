@@ -1,0 +1,34 @@
+"""The loop over the whole behaviour suite in one run (short profile: 12 demonstrations per
+behaviour, tiny budgets): every behaviour is watched with everything learned before it, only
+its new modules are trained, and it is integrated and reported."""
+
+from __future__ import annotations
+
+import json
+
+from learner.cli import main
+from learner.loop import RunConfig
+
+SUITE = ("pass", "shoot", "receive", "avoid", "mark", "clear")
+
+
+def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
+    out = tmp_path / "suite"
+    argv = ["run", "--quick", "--no-media", "--behaviors", ",".join(SUITE), "--out", str(out)]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert list(summary["behaviors"]) == list(SUITE)
+    learned: list[str] = []
+    for behavior, entry in summary["behaviors"].items():
+        found = entry["discovery"]
+        assert found["existing"] == learned, behavior  # everything learned before it
+        assert not set(found["new"]) & set(learned)  # nothing learned twice
+        assert set(entry["modules"]) == set(found["new"])  # only the new ones trained
+        if learned:
+            share = found["attention_share"]
+            assert share is None or 0 <= share["after"] <= share["before"] <= 1
+        assert entry["hierarchy"]["episodes"] == RunConfig.quick().eval_trials, behavior
+        assert entry["training_env_steps"] > 0
+        learned += found["new"]
+    report = (out / "report.md").read_text()
+    assert all(f"## {behavior}" in report for behavior in SUITE)
