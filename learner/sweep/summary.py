@@ -60,7 +60,13 @@ def markdown(sweep: Sweep, groups: list[Group]) -> str:
 
 def _curves(sweep: Sweep, groups: list[Group], setting: str, path: Path) -> bool:
     """The curve figure of one swept setting; False when there is nothing to draw."""
-    names = [m for m in sweep.metric_names if "." in m and m.split(".", 1)[1] in CURVE_METRICS]
+    names = [
+        m
+        for m in sweep.metric_names
+        if "." in m
+        and m.split(".", 1)[1] in CURVE_METRICS
+        and any(m in g.metrics for g in groups)  # a discovery-only sweep measures no success
+    ]
     if not names:
         return False
     others = [k for k in sweep.varied if k not in (setting, REPEAT)]
