@@ -7,8 +7,9 @@ buffer) over the SMDP: an option that ran k decisions returns the discounted sum
 and bootstraps with gamma^k (torchrl's TD(0) estimator reads ``steps_to_next_obs``), and the
 initiation sets are torchrl's action masks. As for modules, the weights kept are those of the
 best learning-curve evaluation (every `eval_every` attempts and after the last; each point on
-seeds of its own, ties to the later). The network is initialised from the training seed, so a
-hierarchy does not depend on what ran before it in the process.
+seeds of its own, ties to the later), or, when training stops early, the confirmed weights it
+stopped at. The network is initialised from the training seed, so a hierarchy does not depend on
+what ran before it in the process.
 """
 
 from __future__ import annotations
@@ -123,7 +124,8 @@ class Hierarchy:
                 on_episode(episode)
             if self.stats.stopped:
                 break
-        best.restore(self.network)  # keep the best evaluated weights
+        if not self.stats.stopped:  # a stop keeps the confirmed weights it stopped at
+            best.restore(self.network)  # else the best evaluated ones
         return self.stats
 
     def _reached(self, point: dict, seed: int) -> bool:

@@ -10,7 +10,8 @@ The weights kept are those of the best learning-curve evaluation (`eval_episodes
 attempts every `eval_every` frames and at the end, each point on starts of its own, so a start
 that no policy reaches in time cannot hold every point below a target; ties to the later;
 `learner.act.dqn.BestWeights`). With `DQNConfig.stop_at`, training ends as soon as a curve point
-reaches it and a confirmation on further starts agrees: the budget is a cap, not a target.
+reaches it and a confirmation on further starts agrees: the budget is a cap, not a target, and
+the weights kept are the confirmed ones it stopped at (not an earlier lucky point's).
 With `DQNConfig.n_steps` > 1 the replay buffer stores n-step transitions (torchrl's
 `MultiStepTransform`; the TD(0) estimator discounts by gamma to the power of the steps).
 
@@ -79,7 +80,8 @@ def train_module(
             session = _Practice(spec, network, learner, config, practice, env_config, seed)
             session.resume(Path(checkpoint) if checkpoint is not None else None)
             session.run(env, on_progress)
-            session.best.restore(network)  # keep the best evaluated weights
+            if not session.stats.stopped:  # a stop keeps the confirmed weights it stopped at
+                session.best.restore(network)  # else the best evaluated ones
             stats = session.finish()
             module = BehaviorModule(spec, network, stats)
             stats.value_range = _value_range(module, practice, env_config, seed + seeds.VALUE_RANGE)

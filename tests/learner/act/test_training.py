@@ -6,7 +6,9 @@ from __future__ import annotations
 import pytest
 import torch
 
+from learner import seeds
 from learner.act.dqn import DQNConfig
+from learner.act.modules import evaluate
 from learner.act.training import train_module
 from learner.discovery.spec import ModuleSpec, VariableGoal
 
@@ -27,7 +29,8 @@ BUDGET = DQNConfig(
 def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path) -> None:
     """With `stop_at` 0.3 the approach stops at the first curve point whose 10 attempts and 10
     confirming ones reach 30 % together, before the budget; the stop is recorded (pooled rate
-    on the point) and a resumed training from its checkpoint does not train on."""
+    on the point), the weights kept are the ones it stopped at, and a resumed training from its
+    checkpoint does not train on."""
     checkpoint = tmp_path / "LM1.pt"
     config = DQNConfig(**{**BUDGET.__dict__, "stop_at": 0.3, "checkpoint_every": 10**6})
     module = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
@@ -37,6 +40,9 @@ def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path
     assert last["frames"] == stats.frames and last["success_rate"] >= 0.3
     assert last["confirmed"] >= 0.3
     assert all("confirmed" not in p or p["confirmed"] < 0.3 for p in stats.curve[:-1])
+    # the weights kept are those it stopped at: they replay the point's own greedy attempts
+    replay = evaluate(module, 10, seed=1 + seeds.LEARNING_CURVE + stats.frames)
+    assert replay["successes"] == last["successes"]
     again = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
     assert again.stats.frames == stats.frames and again.stats.curve == stats.curve
 
