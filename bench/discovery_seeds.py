@@ -29,6 +29,7 @@ from pathlib import Path
 from learner import cli
 from learner.discovery.spec import ModuleSpec
 from learner.report.table_one import PAPER_BEHAVIOURS, recovered
+from learner.sweep.grid import parse_seeds
 
 
 def _cli(argv: list[str]) -> tuple[int, str]:
@@ -91,11 +92,7 @@ def main() -> None:
     parser.add_argument("--seeds", default="0-19", help="a range a-b or a list a,b,c")
     parser.add_argument("--keep", type=Path, help="keep the recordings and outputs here")
     args = parser.parse_args()
-    if "-" in args.seeds:
-        lo, hi = map(int, args.seeds.split("-"))
-        seeds = list(range(lo, hi + 1))
-    else:
-        seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = parse_seeds(args.seeds)
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="seeds-") as tmp:
         root = args.keep or Path(tmp)

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from learner import cli
+from learner.sweep.grid import parse_seeds
 
 BEHAVIORS = ("pass", "shoot", "receive", "avoid", "mark", "clear")
 AIM = 0.9
@@ -70,11 +71,7 @@ def main() -> None:
     parser.add_argument("--behaviors", default=",".join(BEHAVIORS))
     parser.add_argument("--keep", type=Path, help="keep the recordings and outputs here")
     args = parser.parse_args()
-    if "-" in args.seeds:
-        lo, hi = map(int, args.seeds.split("-"))
-        seeds = list(range(lo, hi + 1))
-    else:
-        seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = parse_seeds(args.seeds)
     styles = [["--style", "scripted"]] + [
         ["--style", "imperfect", "--strength", s] for s in args.strengths.split(",")
     ]

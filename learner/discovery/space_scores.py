@@ -49,14 +49,9 @@ class SpaceScore:
         return self.goal.recurrence
 
 
-def score_goals(
-    data: WatchedSamples, labels: np.ndarray, surrogates: np.ndarray, spread: float
-) -> list[SpaceScore]:
-    """Every candidate space of `data` with a labelled arrival, best corrected information
-    first; `labels` (N,) and every row of `surrogates` (R, N) are bool over `data`'s samples."""
-    labels = labels & data.counted
-    surrogates = surrogates & data.counted
-    found, inside = [], []
+def _arrival_goals(data: WatchedSamples, labels: np.ndarray):
+    """(index, goal region) of every candidate space with a labelled arrival: the region most
+    of those arrivals share (`learner.discovery.goal_search.locate`)."""
     for s, space in enumerate(data.spaces.spaces):
         at = data.arrivals(space, labels)
         if at.size == 0:
@@ -69,6 +64,18 @@ def score_goals(
             data.n_episodes,
             data.noise[at][:, cols],
         )
+        yield s, goal
+
+
+def score_goals(
+    data: WatchedSamples, labels: np.ndarray, surrogates: np.ndarray, spread: float
+) -> list[SpaceScore]:
+    """Every candidate space of `data` with a labelled arrival, best corrected information
+    first; `labels` (N,) and every row of `surrogates` (R, N) are bool over `data`'s samples."""
+    labels = labels & data.counted
+    surrogates = surrogates & data.counted
+    found, inside = [], []
+    for s, goal in _arrival_goals(data, labels):
         found.append((s, goal))
         inside.append(goal.contains(data.features))
     if not found:
@@ -118,22 +125,10 @@ def score_bins(
         [np.bincount(flat[arrived & r[rows]], minlength=offsets[-1]) for r in surrogates]
     )
     corrected, raw, baseline = corrected_information(h1, h2, chance, offsets, spread)
-    scores = []
-    for s, space in enumerate(spaces.spaces):
-        at = data.arrivals(space, labels)
-        if at.size == 0:
-            continue
-        cols = [feature_index(name) for name in space]
-        goal = locate(
-            space,
-            data.features[at][:, cols],
-            data.episode[at],
-            data.n_episodes,
-            data.noise[at][:, cols],
-        )
-        scores.append(
-            SpaceScore(space, float(corrected[s]), float(raw[s]), float(baseline[s]), goal)
-        )
+    scores = [
+        SpaceScore(spaces.spaces[s], float(corrected[s]), float(raw[s]), float(baseline[s]), goal)
+        for s, goal in _arrival_goals(data, labels)
+    ]
     scores.sort(key=lambda score: -score.corrected)
     return scores
 
