@@ -14,6 +14,7 @@ evaluated weights rather than its last.
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -159,9 +160,17 @@ def replay_buffer(config: DQNConfig, gamma: float):
     )
 
 
-def pooled_rate(*evaluations: dict) -> float:
-    """The success rate of several evaluations together (``successes`` over ``episodes``)."""
-    return sum(e["successes"] for e in evaluations) / sum(e["episodes"] for e in evaluations)
+def confirmed_stop(point: dict, stop_at: float | None, confirm: Callable[[], dict]) -> bool:
+    """Whether training may stop at the learning-curve `point` (an evaluation's ``successes``,
+    ``episodes`` and ``success_rate``): it reaches `stop_at`, and so does its pooled rate with
+    the further evaluation `confirm` runs (only then), recorded in `point` as ``confirmed``."""
+    if stop_at is None or point["success_rate"] < stop_at:
+        return False
+    confirmation = confirm()
+    point["confirmed"] = (point["successes"] + confirmation["successes"]) / (
+        point["episodes"] + confirmation["episodes"]
+    )
+    return point["confirmed"] >= stop_at
 
 
 class BestWeights:

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights, DQNLearner, pooled_rate
+from learner.act.dqn import BestWeights, DQNLearner, confirmed_stop
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.repertoire import Repertoire, RepertoireError
@@ -115,11 +116,13 @@ class Hierarchy:
             last = episode + 1 == c.episodes
             if c.eval_every and ((episode + 1) % c.eval_every == 0 or last):
                 point = self.evaluate(c.eval_episodes, seed=seeds.HIERARCHY_CURVE + episode)
-                self.stats.curve.append(
-                    {**point, "attempts": episode + 1, "env_steps": self.stats.env_steps}
-                )
+                entry = {**point, "attempts": episode + 1, "env_steps": self.stats.env_steps}
+                self.stats.curve.append(entry)
                 best.offer(point["success_rate"], self.network)
-                self.stats.stopped = self._reached(point, seeds.STOP_CONFIRMATION + episode)
+                confirm = partial(
+                    self.evaluate, c.confirm_episodes, seed=seeds.STOP_CONFIRMATION + episode
+                )
+                self.stats.stopped = confirmed_stop(entry, c.stop_at, confirm)
             if on_episode is not None:
                 on_episode(episode)
             if self.stats.stopped:
@@ -127,16 +130,6 @@ class Hierarchy:
         if not self.stats.stopped:  # a stop keeps the confirmed weights it stopped at
             best.restore(self.network)  # else the best evaluated ones
         return self.stats
-
-    def _reached(self, point: dict, seed: int) -> bool:
-        """Whether `point` and a confirmation from `seed` reach `stop_at` (pooled)."""
-        c = self.task.config
-        if c.stop_at is None or point["success_rate"] < c.stop_at:
-            return False
-        confirmation = self.evaluate(c.confirm_episodes, seed=seed)
-        rate = pooled_rate(point, confirmation)
-        self.stats.curve[-1]["confirmed"] = rate
-        return rate >= c.stop_at
 
     def _attempt(self, rng: np.random.Generator, eps: float) -> list[OptionTransition]:
         """One epsilon-greedy attempt from a fresh scenario start, as SMDP transitions."""

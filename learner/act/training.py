@@ -35,7 +35,7 @@ import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, pooled_rate, replay_buffer
+from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, confirmed_stop, replay_buffer
 from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.repertoire import atomic_torch_save
@@ -145,7 +145,7 @@ class _Practice:
                     self.learner.gradient_steps(buffer, config)
                     stats.updates += config.updates_per_batch
                 if stats.frames >= next_eval or stats.frames >= config.frames:
-                    stats.stopped = self._reached(self._curve_point())
+                    stats.stopped = self._curve_point()
                     next_eval += config.eval_every
                 stats.seconds = time.perf_counter() - self._started
                 if self.path is not None and (stats.frames >= next_checkpoint or stats.stopped):
@@ -158,8 +158,9 @@ class _Practice:
         finally:  # an exception from `on_progress` must not leak workers
             collector.shutdown()
 
-    def _curve_point(self) -> dict:
-        """Evaluate the greedy policy on starts of this point's own and remember the best."""
+    def _curve_point(self) -> bool:
+        """Evaluate the greedy policy on starts of this point's own, remember the best, and
+        whether a confirmation on further starts lets training stop here."""
         module = BehaviorModule(self.spec, self.network, self.stats)
         point = evaluate(
             module,
@@ -168,25 +169,20 @@ class _Practice:
             self.practice,
             self.env_config,
         )
-        self.stats.curve.append({"frames": self.stats.frames, **point})
+        entry = {"frames": self.stats.frames, **point}
+        self.stats.curve.append(entry)
         self.best.offer(point["success_rate"], self.network)
-        return point
-
-    def _reached(self, point: dict) -> bool:
-        """Whether `point` and a confirmation on further starts reach `stop_at` (pooled)."""
-        target = self.config.stop_at
-        if target is None or point["success_rate"] < target:
-            return False
-        confirmation = evaluate(
-            BehaviorModule(self.spec, self.network, self.stats),
-            self.config.confirm_episodes,
-            self.seed + seeds.STOP_CONFIRMATION + self.stats.frames,
-            self.practice,
-            self.env_config,
+        return confirmed_stop(
+            entry,
+            self.config.stop_at,
+            lambda: evaluate(
+                module,
+                self.config.confirm_episodes,
+                self.seed + seeds.STOP_CONFIRMATION + self.stats.frames,
+                self.practice,
+                self.env_config,
+            ),
         )
-        pooled = pooled_rate(point, confirmation)
-        self.stats.curve[-1]["confirmed"] = pooled
-        return pooled >= target
 
     def finish(self) -> TrainingStats:
         self.stats.seconds = time.perf_counter() - self._started
