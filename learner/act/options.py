@@ -2,7 +2,10 @@
 
 Each learned module is an option (Sutton, Precup & Singh 1999): it can start anywhere, follows
 its greedy policy, and terminates when its goal region is reached, after `option_time_limit`
-seconds, or when its inputs become unobservable. The kick is a primitive option at each of
+seconds, when its inputs become unobservable, or when it loses a ``keep`` variable it started
+holding (`ModuleSpec.lost`: where its practice ended as a failure, so its policy means nothing
+beyond; the ball pushed off the kicker by the approach's momentum is then approached again
+rather than chased for the rest of the option's time). The kick is a primitive option at each of
 `kick_powers`, available when the ball is within 0.3 m ahead: the robot lines up (stops moving
 sideways and creeps onto the ball: its kicker's own short approach), fires, and watches until
 the play ends (the environment's episode ends: ball received, in a goal or out) or `kick_wait`
@@ -220,9 +223,14 @@ class OptionsTask:
         if option < len(self.modules):
             module = self.modules[option]
             limit = round(c.option_time_limit / self.decision_dt)
+            held = module.spec.kept(self._features())
             while decisions < limit and not over:
                 f = self._features()
-                if module.in_goal(f[None])[0] or np.isnan(f[module.spec.columns]).any():
+                if (
+                    module.in_goal(f[None])[0]
+                    or np.isnan(f[module.spec.columns]).any()
+                    or module.spec.lost(f, held)
+                ):
                     break
                 act = primitive_action(module.act(f[None]), self.soccer.config.robot)
                 for _ in range(DECISION_REPEAT):

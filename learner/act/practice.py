@@ -142,9 +142,6 @@ class PracticeEnv(gymnasium.Env):
         self.max_decisions = max(1, round(self.config.time_limit / self.dt))
         self.action_space = spaces.Discrete(len(PRIMITIVE_NAMES))
         self.observation_space = spaces.Box(-5.0, 5.0, shape=(input_size(spec),), dtype=np.float32)
-        self._keep = [
-            (v, c) for v, c in zip(spec.variables, spec.columns, strict=True) if v.role == "keep"
-        ]
         self._starts = np.asarray(spec.provenance.get("starts", []), dtype=float).reshape(
             -1, len(FEATURES)
         )
@@ -232,9 +229,7 @@ class PracticeEnv(gymnasium.Env):
         self._features = self._own(self._obs)
         self._decisions = 0
         self._unseen = 0
-        self._kept = {
-            v.name: bool(np.abs(v.error(self._features[c])) <= v.tolerance) for v, c in self._keep
-        }
+        self._kept = self.module_spec.kept(self._features)
         return encode(self.module_spec, self._features)[0], {
             "success": False,
             "observed_start": observed,
@@ -265,7 +260,11 @@ class PracticeEnv(gymnasium.Env):
         self._decisions += 1
         self._unseen = self._unseen + 1 if np.isnan(self._features[0]) else 0
         success = bool(self.module_spec.in_goal(self._features)[0])
-        failed = ended or self._unseen * self.dt >= self.config.lost_sight or self._lost_keep()
+        failed = (
+            ended
+            or self._unseen * self.dt >= self.config.lost_sight
+            or self.module_spec.lost(self._features, self._kept)
+        )
         reward = -self.config.step_cost + self._shaping(previous, self._features)
         if success:
             reward += 1.0
@@ -279,12 +278,6 @@ class PracticeEnv(gymnasium.Env):
             truncated,
             {"success": success},
         )
-
-    def _lost_keep(self) -> bool:
-        for v, c in self._keep:
-            if self._kept[v.name] and not np.abs(v.error(self._features[c])) <= 2.0 * v.tolerance:
-                return True
-        return False
 
     @property
     def features(self) -> np.ndarray:

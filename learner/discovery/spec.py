@@ -28,6 +28,8 @@ SPEC_VERSION = 1
 
 
 ROLES = ("reach", "keep", "any")
+LOST = 2.0
+"""A kept variable beyond this many tolerances is lost (`ModuleSpec.lost`)."""
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,30 @@ class ModuleSpec:
         (`learner.act.modules.BehaviorModule.value`): exp(-distance to the goal in the *reached*
         variables), what the module makes progress in (kept ones hold all along)."""
         return np.exp(-self.goal_distance(features, ("reach",)))
+
+    def kept(self, features: np.ndarray) -> np.ndarray:
+        """(K,) bool for one feature vector: each ``keep`` variable within its tolerance (the
+        ones the module starts holding, `lost` watches them)."""
+        f = np.asarray(features, dtype=float)
+        with np.errstate(invalid="ignore"):
+            return np.array(
+                [np.abs(v.error(f[c])) <= v.tolerance for v, c in self._keep_columns()], bool
+            )
+
+    def lost(self, features: np.ndarray, held: np.ndarray) -> bool:
+        """Whether a ``keep`` variable that `held` (from `kept` at the start) has gone beyond
+        `LOST` times its tolerance in one feature vector: practice ends there as a failure, so
+        the module's policy means nothing beyond (an option terminates there too)."""
+        f = np.asarray(features, dtype=float)
+        for (v, c), was in zip(self._keep_columns(), held, strict=True):
+            if was and not np.abs(v.error(f[c])) <= LOST * v.tolerance:
+                return True
+        return False
+
+    def _keep_columns(self) -> list[tuple[VariableGoal, int]]:
+        return [
+            (v, c) for v, c in zip(self.variables, self.columns, strict=True) if v.role == "keep"
+        ]
 
     # the ValueModule protocol of learner.observe.suppression
     def value(self, features: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ from learner.act.hierarchy import (
 )
 from learner.act.modules import BehaviorModule, _mlp
 from learner.act.options import HierarchyConfig, OptionsTask
+from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
 from learner.discovery.spec import ModuleSpec, VariableGoal
 
@@ -106,6 +107,45 @@ def test_a_kick_with_the_ball_ahead_fires_and_ends_the_attempt() -> None:
     assert terminated and task.success and task.reached
     assert reward == pytest.approx(1.0 - task.config.step_cost)
     assert decisions > 1  # the wait for the ball counts as the option's duration
+    task.soccer.close()
+
+
+class Backing(BehaviorModule):
+    """A module that always backs away (what a module does outside its practice, for all the
+    option knows)."""
+
+    def act(self, features: np.ndarray) -> int:
+        return PRIMITIVE_NAMES.index("back")
+
+
+def test_a_module_option_ends_when_it_loses_what_it_keeps() -> None:
+    """A turn that keeps the ball at the kicker (0.05 +- 0.05 m), started with the ball there,
+    ends once the ball is beyond twice that (its practice ended there as a failure), long
+    before the option's time limit, rather than running on without the ball."""
+    turn = ModuleSpec(
+        "turn",
+        (
+            VariableGoal("ball_distance", "keep", 0.05, 0.05, 0.3),
+            VariableGoal("goal_angle", "reach", np.pi, 0.01, 1.0),  # behind: never reached
+        ),
+    )
+    torch.manual_seed(0)
+    task = OptionsTask([Backing(turn, _mlp(turn, (8,)))], RESULT, "shoot", HierarchyConfig())
+    task.reset(seed=0)
+    task._obs = task.soccer.reset(
+        seed=0,
+        options={
+            "scenario": "shoot",
+            "poses": {"observer": (0.0, 0.0, 0.0)},
+            "ball": (0.41, 0.0),  # 0.05 m from the observer's front (radii 0.25 and 0.11)
+            "absent": ["passer"],
+        },
+    )[0]["observer"]
+    assert turn.kept(task._features()).tolist() == [True]
+    _, _, terminated, truncated, decisions = task.step(0)
+    limit = round(task.config.option_time_limit / task.decision_dt)
+    assert not (terminated or truncated) and 1 <= decisions < limit / 4
+    assert turn.lost(task._features(), np.array([True]))
     task.soccer.close()
 
 

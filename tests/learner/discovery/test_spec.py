@@ -149,6 +149,18 @@ def test_in_goal_needs_reach_and_keep_and_ignores_any() -> None:
     ]
 
 
+def test_a_kept_variable_is_lost_beyond_twice_its_tolerance_only_if_it_held_at_the_start():
+    spec = turn_spec()  # keeps ball_distance at 0.04 +- 0.05
+    held = spec.kept(features(ball_distance=0.06)[0])
+    assert held.tolist() == [True]
+    assert not spec.lost(features(ball_distance=0.139)[0], held)  # within 2 x 0.05
+    assert spec.lost(features(ball_distance=0.141)[0], held)
+    assert spec.lost(features(ball_distance=np.nan)[0], held)  # the ball out of sight
+    not_held = spec.kept(features(ball_distance=1.0)[0])
+    assert not_held.tolist() == [False]
+    assert not spec.lost(features(ball_distance=3.0)[0], not_held)
+
+
 def test_tolerance_edge_is_inside() -> None:
     spec = ModuleSpec("near", (VariableGoal("ball_distance", "reach", 0.5, 0.25, 1.0),))
     rows = np.zeros((4, len(FEATURES)))
