@@ -62,10 +62,10 @@ class DiscoveryConfig:
     tolerance_quantile: float = 0.97
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
     result_quantile: float = 0.9
-    """A behaviour's result region covers this quantile of the demonstrations' final states
-    (`learner.discovery.outcome`): less than a module's, because a demonstration may fail (a
-    missed shot ends metres from the goal) and a result stretched to cover it would reward
-    the failure too."""
+    """A behaviour's result region covers this quantile of the final states of the
+    demonstrations that end alike (`learner.discovery.outcome.ending_alike`: the failed ones,
+    a missed shot metres from the goal, lie beyond Tukey's fence): less than a module's, because
+    a result stretched to cover a failure would reward it too."""
     max_modules: int = 4
     """At most this many new modules per watched behaviour."""
     seed: int = 0

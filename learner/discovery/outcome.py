@@ -18,6 +18,7 @@ import dataclasses
 import numpy as np
 
 from learner.discovery.config import DiscoveryConfig
+from learner.discovery.goal_search import centre_of, difference
 from learner.discovery.goals import goal_region, value_scale
 from learner.discovery.selection import choose, score_spaces
 from learner.discovery.spec import ModuleSpec
@@ -36,6 +37,18 @@ def final_labels(traces: list[EpisodeTrace], final_samples: int) -> list[np.ndar
     return labels
 
 
+def ending_alike(name: str, values: np.ndarray) -> np.ndarray:
+    """(N,) bool: the final `values` of one variable that lie within Tukey's fence of the rest,
+    1.5 interquartile ranges beyond the upper quartile of their distances from the centre
+    (median; circular mean for an angle). A quantile of all of them is no bound when a fifth of
+    the demonstrations failed (recording seed 202: 9 of 41 shots ended 1.7-8.4 m from the goal,
+    the rest within 0.72 m, and the 90 % quantile made a region 5.5 m wide that rewarded every
+    miss)."""
+    err = np.abs(difference(name, values, centre_of(name, values)))
+    q1, q3 = np.quantile(err, [0.25, 0.75])
+    return err <= q3 + 1.5 * (q3 - q1)
+
+
 def infer_result(
     traces: list[EpisodeTrace],
     config: DiscoveryConfig,
@@ -46,9 +59,10 @@ def infer_result(
 
     The space is chosen with the last `final_samples` samples as labels; the region of each
     chosen variable is then centred on the median of each demonstration's *last* sample and wide
-    enough for `config.result_quantile` of them (a variable never seen there is left out): a
-    result is where the demonstrations end, all of it, not only its most common bin (a shot ends
-    anywhere across a 2 m goal mouth)."""
+    enough for `config.result_quantile` of those that end alike (`ending_alike`; a variable never
+    seen there is left out): a result is where the demonstrations end, all of it, not only its
+    most common bin (a shot ends anywhere across a 2 m goal mouth), and not where the failed
+    ones end."""
     config = dataclasses.replace(config, max_size=min(config.max_size, 2), min_recurrence=0.5)
     labels = final_labels(traces, final_samples)
     chosen = choose(score_spaces(traces, labels, config), config)
@@ -62,6 +76,7 @@ def infer_result(
         values = final[:, col][np.isfinite(final[:, col])]
         if values.size == 0:  # never seen at the very end: no region can be placed
             continue
+        values = values[ending_alike(name, values)]
         scale = value_scale(everywhere[:, col])
         variables.append(goal_region(name, "reach", values, scale, config.result_quantile))
     if not variables:
