@@ -40,24 +40,24 @@ it)."""
 
 
 def settling(
-    trace: EpisodeTrace, window: int, kick_gap: int, remarkable: np.ndarray
+    trace: EpisodeTrace, watch: WatchConfig, remarkable: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per sample and variable (T, len(FEATURES)) of one episode: ``moved``, the variable changed
     by more than one resolution (`learner.discovery.goal_search.resolution`) since the segment
-    began (the last remarkable sample or motion onset at least `window` samples earlier, or the
-    episode's start), and ``settled``, it stays within its attention scale of its value for the
-    next `window // 2` samples (or to the episode's end, if sooner), or until the next kick
-    (what the ball does after a kick is the kick's doing; the impulse lies up to `kick_gap`
-    samples before the kick is recognised). Both on the trailing median of the features (one
-    noisy sample cannot flip them); False where unobserved and at the last sample (nothing
-    after it to tell)."""
-    w, h = window, window // 2
+    began (the last remarkable sample or motion onset at least one attention window earlier, or
+    the episode's start), and ``settled``, it stays within its attention scale of its value for
+    the next half window (or to the episode's end, if sooner), or until the next kick's take-off
+    (`EpisodeTrace.take_offs`: what the ball does after it is the kick's doing). Both on the
+    trailing median of the features (one noisy sample cannot flip them); False where unobserved
+    and at the last sample (nothing after it to tell)."""
+    w = watch.attention.window
+    h = w // 2
     smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
     length = len(smooth)
     t = np.arange(length)
-    kicks = np.flatnonzero(trace.kicks) - kick_gap
-    next_kick = np.append(kicks, length + h)[np.searchsorted(kicks, t, side="right")]
-    limit = np.minimum(t + h, next_kick - 1)  # the last sample the state must hold to
+    take_off = np.flatnonzero(trace.take_offs(watch))
+    next_take_off = np.append(take_off, length + h)[np.searchsorted(take_off, t)]
+    limit = np.minimum(t + h, next_take_off)  # the last sample the state must hold to
     events = remarkable | onsets(trace.moving)
     latest = np.maximum.accumulate(np.where(events, t, 0))
     start = np.where(t >= w, latest[np.maximum(t - w, 0)], 0)
@@ -129,7 +129,7 @@ class EpisodeBins:
         self.counted = trace.acting(watch)
         window = watch.attention.window
         labels = np.zeros(len(trace), bool) if remarkable is None else remarkable
-        self.moved, settled = settling(trace, window, watch.kick_gap, labels)
+        self.moved, settled = settling(trace, watch, labels)
         arrived = np.zeros_like(self.countable)
         if arrival in ("entry", "either"):
             smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)

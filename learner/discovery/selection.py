@@ -140,18 +140,23 @@ def _first_valid(
     config: DiscoveryConfig,
     name: str,
     behavior: str,
+    known: list[ModuleSpec],
 ) -> tuple[SpaceScore | None, ModuleSpec | None]:
     """The chosen space and its spec, skipping spaces in which no variable was *reached*
-    (every variable arbitrary: nothing for a module to achieve)."""
+    (every variable arbitrary: nothing for a module to achieve) and spaces whose goal `repeats`
+    one of the `known` modules' (the same goal with some of its variables unobserved)."""
     remaining = list(scores)
     while True:
         chosen = choose(remaining, config)
         if chosen is None:
             return None, None
         try:
-            return chosen, make_spec(chosen, data, remarkable, watch, config, name, behavior)
+            spec = make_spec(chosen, data, remarkable, watch, config, name, behavior)
         except ValueError:
-            remaining.remove(chosen)
+            spec = None
+        if spec is not None and not any(spec.repeats(k) for k in known):
+            return chosen, spec
+        remaining.remove(chosen)
 
 
 def _why_none(
@@ -217,6 +222,7 @@ class OnlineDiscovery:
         self.watch, self.config = watch, config
         self.behavior, self.first_index = behavior, first_index
         self._modules = list(existing or [])
+        self._known = [spec for spec in map(_spec_of, self._modules) if spec is not None]
         self._spaces = CandidateSpaces(config.variables, config.max_size)
         self._rng = np.random.default_rng(config.seed)
         self._episodes: list[EpisodeBins] = []
@@ -251,7 +257,14 @@ class OnlineDiscovery:
             scores = score_goals(data, labels, surrogates, self.config.spread)
             name = f"LM{self.first_index + len(result.specs)}"
             chosen, spec = _first_valid(
-                scores, data, labels, self.watch, self.config, name, self.behavior
+                scores,
+                data,
+                labels,
+                self.watch,
+                self.config,
+                name,
+                self.behavior,
+                [*self._known, *result.specs],
             )
             result.rounds.append(Round(scores, chosen, spec, float(np.mean(labels))))
             if spec is None:
@@ -288,6 +301,11 @@ class OnlineDiscovery:
             state.labels.append(labels)
             state.surrogates.append(surrogate_labels(self._episodes[i], labels, self._shifts[i]))
         return state
+
+
+def _spec_of(module: ValueModule) -> ModuleSpec | None:
+    """A repertoire module's spec (a spec stands in for its untrained module)."""
+    return module if isinstance(module, ModuleSpec) else getattr(module, "spec", None)
 
 
 def discover(

@@ -151,6 +151,22 @@ class ModuleSpec:
             (v, c) for v, c in zip(self.variables, self.columns, strict=True) if v.role == "keep"
         ]
 
+    def repeats(self, other: ModuleSpec) -> bool:
+        """Whether this goal says nothing `other`'s does not: each of its variables with a goal
+        has the same role in `other` and an overlapping goal interval (this module's events are
+        `other`'s, seen with fewer variables observed). A reached variable that `other` only keeps
+        (the approach reaches the ball that the turn keeps) makes a different module."""
+        theirs = {v.name: v for v in other.variables}
+        for v in self.variables:
+            if v.arbitrary:
+                continue
+            o = theirs.get(v.name)
+            if o is None or o.role != v.role:
+                return False
+            if abs(float(o.error(np.array(v.centre)))) > o.tolerance + v.tolerance:
+                return False
+        return True
+
     # the ValueModule protocol of learner.observe.suppression
     def value(self, features: np.ndarray) -> np.ndarray:
         return self.proxy_value(features)

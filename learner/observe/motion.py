@@ -101,6 +101,32 @@ def onsets(moving: np.ndarray) -> np.ndarray:
     return out
 
 
+def take_offs(
+    features: np.ndarray, kicks: np.ndarray, config: MotionConfig, gap: int
+) -> np.ndarray:
+    """(T,) bool: for each recognised kick, the last sample of the `gap` before it at which the
+    ball (last seen) still sat within `kick_reach` of the demonstrator: the state in which the
+    demonstrator invoked the kick, the end of whatever it did before (the kick is recognised a
+    few samples after its impulse)."""
+    with np.errstate(invalid="ignore"):
+        near = _last_seen_ball_distance(features) < config.kick_reach
+    out = np.zeros(len(features), dtype=bool)
+    for t in np.flatnonzero(kicks):
+        before = np.flatnonzero(near[max(t - gap, 0) : t])
+        out[max(t - gap, 0) + before[-1] if before.size else max(t - gap, 0)] = True
+    return out
+
+
+def _last_seen_ball_distance(features: np.ndarray) -> np.ndarray:
+    """(T,) the ball's distance where last seen (a ball hidden behind the kicker still counts as
+    where it was); NaN before it was first seen."""
+    distance = features[:, feature_index("ball_distance")]
+    seen = np.where(np.isnan(distance), -1, np.arange(len(distance)))
+    last_seen = np.maximum.accumulate(seen)
+    with np.errstate(invalid="ignore"):
+        return np.where(last_seen >= 0, distance[np.maximum(last_seen, 0)], np.nan)
+
+
 def rests(translating: np.ndarray, seen: np.ndarray, window: int) -> np.ndarray:
     """(T,) bool: the samples where the demonstrator stops after translating for at least
     `window` samples (turning in place to watch, or a blip of the motion cue while the observer
@@ -123,11 +149,8 @@ def kick_mask(features: np.ndarray, config: MotionConfig, lookback: int = 4) -> 
     samples before; the smoothed ball speed needs a few samples to rise after the impulse. Two
     samples, so one unsmoothed difference right after the ball reappears is no kick; no second
     kick within `window` samples (the kicker recharges for 0.5 s)."""
-    distance = features[:, feature_index("ball_distance")]
     speed = features[:, feature_index("ball_speed")]
-    seen = np.where(np.isnan(distance), -1, np.arange(len(distance)))
-    last_seen = np.maximum.accumulate(seen)
-    carried = np.where(last_seen >= 0, distance[np.maximum(last_seen, 0)], np.nan)
+    carried = _last_seen_ball_distance(features)
     with np.errstate(invalid="ignore"):
         fast = speed > config.kick_speed
         near = carried < config.kick_reach

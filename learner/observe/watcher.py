@@ -45,7 +45,14 @@ from learner.observe.features import (
     demonstrator_features,
     feature_index,
 )
-from learner.observe.motion import MotionConfig, acting_mask, kick_mask, motion_masks, rests
+from learner.observe.motion import (
+    MotionConfig,
+    acting_mask,
+    kick_mask,
+    motion_masks,
+    rests,
+    take_offs,
+)
 from learner.observe.noise_scale import RunningNoiseScale, normalisation_scale, robust_noise_std
 from learner.observe.suppression import (
     OnlineSuppression,
@@ -140,13 +147,21 @@ class EpisodeTrace:
         """(T,) the demonstrator moves or turns within one motion window of the sample."""
         return acting_mask(self.moving, config.motion)
 
+    def take_offs(self, config: WatchConfig) -> np.ndarray:
+        """(T,) the last sample before each kick's impulse (`learner.observe.motion.take_offs`):
+        the demonstrator invoked the innate kick there, so whatever it did before ended there."""
+        return take_offs(self.features, self.kicks, config.motion, config.kick_gap)
+
     def after_kick(self, config: WatchConfig) -> np.ndarray:
-        """(T,) the attention window that follows a kick, from its impulse (up to `kick_gap`
-        samples before the kick is recognised): the ball is in flight and the kicker comes to
-        rest, consequences of the innate primitive rather than a sub-behaviour."""
+        """(T,) the attention window that follows a kick, from just after its take-off
+        (`take_offs`) to one attention window after the kick is recognised: the ball is in
+        flight and the kicker comes to rest, consequences of the innate primitive rather than
+        a sub-behaviour."""
         out = np.zeros(len(self), dtype=bool)
-        for t in np.flatnonzero(self.kicks):
-            out[max(t - config.kick_gap, 0) : t + config.attention.window + 1] = True
+        for start, t in zip(
+            np.flatnonzero(self.take_offs(config)) + 1, np.flatnonzero(self.kicks), strict=True
+        ):
+            out[start : t + config.attention.window + 1] = True
         return out
 
     def goal_entries(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
@@ -176,13 +191,14 @@ class EpisodeTrace:
         return out
 
     def remarkable(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:
-        """(T,) bool: A_hat above the threshold while the demonstrator acts, or the demonstrator
-        coming to rest (a break in its own motion that the attention on its relations may be
-        too noisy to see), outside the window that follows a kick and outside the arrivals at
-        existing modules' goals."""
+        """(T,) bool: A_hat above the threshold while the demonstrator acts, the demonstrator
+        coming to rest, or its kick's take-off (breaks in its own behaviour that the attention
+        on its relations may be too noisy to see, or that the kick's own restart hides),
+        outside the window that follows a kick and outside the arrivals at existing modules'
+        goals."""
         above = self.suppressed(modules, config) > config.threshold
         return (
-            ((above & self.acting(config)) | self.rests(config))
+            ((above & self.acting(config)) | self.rests(config) | self.take_offs(config))
             & ~self.after_kick(config)
             & ~self.arrivals(modules, config)
         )

@@ -167,7 +167,7 @@ def test_settling_flags_a_variable_that_moved_a_resolution_and_then_holds() -> N
     zeros = np.zeros(length)
     trace = EpisodeTrace(features, np.full_like(features, 0.01), np.full_like(features, 0.03),
                          zeros, np.ones(length, bool), zeros.astype(bool))  # fmt: skip
-    moved, settled = settling(trace, WINDOW, 0, zeros.astype(bool))
+    moved, settled = settling(trace, WATCH, zeros.astype(bool))
     assert not moved[:5, col].any() and moved[40:50, col].all()
     assert settled[35 : length - 1, col].all() and not settled[5:25, col].any()
     assert not settled[length - 1, col]
