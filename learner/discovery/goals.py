@@ -9,10 +9,10 @@ samples that arrived in that region:
 - **Roles**: ``reach`` (changed on the way in), ``keep`` (held all along, as the turn keeps the
   ball at the kicker), ``any`` (in the space but its goal value could be anything: Table I's
   "arbitrary"). A variable outside the chosen space joins the goal only when the
-  demonstrations end the segment at one value of it, up to the observer's noise
-  (`DiscoveryConfig.keep_noise`), and its goal is narrow next to the variable's own range over
-  everything watched (`DiscoveryConfig.keep_range`): a value held at a precision that tells
-  the goal apart, not a metres-wide "keep".
+  demonstrations (at least half of those that arrived seen there) end the segment at one value
+  of it, up to the observer's noise (`DiscoveryConfig.keep_noise`), and its goal is narrow next
+  to the variable's own range over everything watched (`DiscoveryConfig.keep_range`): a value
+  held at a precision that tells the goal apart, not a metres-wide "keep".
 - **Scale** of each variable: its interquartile range while watching (inputs and proxy value).
 """
 
@@ -82,7 +82,11 @@ def _variable_goal(
     values = data.features[:, col]
     if name in region.space:
         role = _role_in_space(name, region, data, reached, at_goal, config)
-    elif _consistent(name, data, at_goal, config) and _narrow(name, data, at_goal, config):
+    elif (
+        _seen_at_goal(col, data, at_goal, config)
+        and _consistent(name, data, at_goal, config)
+        and _narrow(name, data, at_goal, config)
+    ):
         role = "reach" if _moved(col, data, at_goal, config) else "keep"
     else:
         return None
@@ -128,6 +132,17 @@ def _moved(col: int, data: WatchedSamples, at_goal: np.ndarray, config: Discover
     its resolution since the segment began at `arbitrary_share` of the goal's arrivals."""
     seen = at_goal & np.isfinite(data.features[:, col])
     return bool(seen.any() and np.mean(data.moved[seen, col]) >= config.arbitrary_share)
+
+
+def _seen_at_goal(
+    col: int, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig
+) -> bool:
+    """The variable was observed at the goal in at least `arbitrary_share` of the demonstrations
+    that arrived there: a value seen in a few of them (the ball, hidden behind the kicker from
+    the observer in most) says nothing about what the others held."""
+    arrived = np.unique(data.episode[at_goal])
+    seen = np.unique(data.episode[at_goal & np.isfinite(data.features[:, col])])
+    return bool(arrived.size and seen.size >= config.arbitrary_share * arrived.size)
 
 
 def _per_episode(name: str, data: WatchedSamples, at_goal: np.ndarray) -> np.ndarray:

@@ -239,3 +239,29 @@ def test_proxy_value_is_nan_where_a_reached_variable_is_unobserved() -> None:
     spec = two_variable_spec()
     assert np.isnan(spec.proxy_value(features(ball_distance=np.nan))[0])
     assert spec.in_goal(features(ball_distance=np.nan)).tolist() == [False]
+
+
+# --- repeats ---------------------------------------------------------------------------------
+
+
+def test_a_goal_with_fewer_variables_at_the_same_values_repeats_the_module() -> None:
+    """The turn seen without the ball's distance (hidden behind the kicker) repeats the turn;
+    a goal elsewhere, a variable the turn lacks, or a reached variable the turn only keeps (the
+    approach reaches the ball the turn keeps) make a different module."""
+    turn = turn_spec()
+
+    def spec(*variables: VariableGoal) -> ModuleSpec:
+        return ModuleSpec(name="LM9", variables=variables)
+
+    unseen_ball = spec(
+        VariableGoal("ball_receiver_angle", "reach", -0.08, 0.05, 0.6),
+        VariableGoal("goal_distance", "any", None, None, 4.0),
+    )
+    assert unseen_ball.repeats(turn)
+    assert not turn.repeats(unseen_ball)  # the turn also keeps the ball
+    elsewhere = spec(VariableGoal("ball_receiver_angle", "reach", 0.5, 0.1, 0.6))
+    assert not elsewhere.repeats(turn)
+    other_variable = spec(VariableGoal("ball_goal_angle", "reach", 0.0, 0.1, 0.6))
+    assert not other_variable.repeats(turn)
+    approach = spec(VariableGoal("ball_distance", "reach", 0.04, 0.05, 0.3))
+    assert not approach.repeats(turn)

@@ -231,6 +231,21 @@ def test_every_clearly_seen_kick_is_recognised_right_after_the_kick_phase(twenty
     assert clear >= 15
 
 
+def test_the_take_off_is_the_kick_command_and_ends_the_segment_before_it(twenty) -> None:
+    """Each recognised kick's take-off (the last sample with the ball at the kicker) lies 0 to 3
+    samples after the passer's kick command (seed 0, measured: 0-3, most 1), is remarkable
+    (the turn before it ended there, though the kick's restart hides its attention) and is
+    the last sample before the after-kick window."""
+    data, traces = twenty
+    for k, trace in enumerate(traces):
+        take_offs = np.flatnonzero(trace.take_offs(CONFIG))
+        assert len(take_offs) == trace.kicks.sum()
+        for t in take_offs:
+            assert 0 <= t - kick_phase(data, k)[0] <= 3
+            assert trace.remarkable([], CONFIG)[t]
+            assert not trace.after_kick(CONFIG)[t] and trace.after_kick(CONFIG)[t + 1]
+
+
 def test_goal_entries_need_a_whole_hold_outside_before() -> None:
     """A module's goal held from the first sample is no entry (no evidence it was ever left);
     entering after a hold outside is; flickering back in within a hold is not a new entry. The
