@@ -26,6 +26,8 @@ from learner.observe.features import feature_index
 from learner.observe.watcher import EpisodeTrace
 
 RESULT_NAME = "result"
+FAR_OUT = 3.0
+"""Tukey's outer fence, in interquartile ranges beyond the upper quartile (`ending_alike`)."""
 
 
 def final_labels(traces: list[EpisodeTrace], final_samples: int) -> list[np.ndarray]:
@@ -38,15 +40,16 @@ def final_labels(traces: list[EpisodeTrace], final_samples: int) -> list[np.ndar
 
 
 def ending_alike(name: str, values: np.ndarray) -> np.ndarray:
-    """(N,) bool: the final `values` of one variable that lie within Tukey's fence of the rest,
-    1.5 interquartile ranges beyond the upper quartile of their distances from the centre
-    (median; circular mean for an angle). A quantile of all of them is no bound when a fifth of
-    the demonstrations failed (recording seed 202: 9 of 41 shots ended 1.7-8.4 m from the goal,
-    the rest within 0.72 m, and the 90 % quantile made a region 5.5 m wide that rewarded every
-    miss)."""
+    """(N,) bool: the final `values` of one variable that are not far out from the rest: within
+    Tukey's outer fence, 3 interquartile ranges beyond the upper quartile of their distances from
+    the centre (median; circular mean for an angle). A quantile of all of them is no bound when
+    a fifth of the demonstrations failed (recording seed 202: 9 of 41 shots ended 1.7-8.4 m from
+    the goal, the rest within 0.72 m, and the 90 % quantile made a region 5.5 m wide that
+    rewarded every miss); the inner fence (1.5) also cut the passes' own tail (the ball 0.1-0.2 m
+    from the receiver) and narrowed their result."""
     err = np.abs(difference(name, values, centre_of(name, values)))
     q1, q3 = np.quantile(err, [0.25, 0.75])
-    return err <= q3 + 1.5 * (q3 - q1)
+    return err <= q3 + FAR_OUT * (q3 - q1)
 
 
 def infer_result(

@@ -3,9 +3,11 @@
 Each recording seed runs the main job as a user types it, ``msl-learn run --seed S --no-media``
 (41 passes then 41 shots watched, default budgets), once per module; the tests read its run
 folder. The default suite runs recording seed 3 (one of the seeds the learning defaults were
-tuned on: 3, 7, 11). The slow-marked seeds 201-205 were never used while tuning; they are the
-report of docs/results.md (``pytest -m slow tests/acceptance/test_learning.py``, about 20
-minutes on 2 cores).
+tuned on: 3, 7, 11). The slow-marked seeds 201, 203-205 and 986 were never used while tuning
+(202, a report seed before, is a diagnosis seed since it exposed the result region's failure,
+docs/method.md section 7; 986 was drawn at random to replace it); they are the report of
+docs/results.md (``pytest -m slow tests/acceptance/test_learning.py``, about 20 minutes on 2
+cores).
 
 The floors are the package's targets (modules >= 90 of 100 random starts, integrated pass >= 85
 of 100, shot >= 80 of 100); the measured numbers, and so the margins, are in docs/results.md.
@@ -26,7 +28,7 @@ from learner.discovery.spec import ModuleSpec
 from learner.report.table_one import matches, recovered
 
 TUNED = [3]
-REPORTED = [201, 202, 203, 204, 205]
+REPORTED = [201, 203, 204, 205, 986]
 SEEDS = [*TUNED, *(pytest.param(s, marks=pytest.mark.slow) for s in REPORTED)]
 
 

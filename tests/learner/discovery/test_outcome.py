@@ -18,9 +18,11 @@ SEED_202 = np.array(
 )
 
 
-def test_failed_demonstrations_far_from_the_rest_do_not_end_alike() -> None:
+def test_failed_demonstrations_far_out_from_the_rest_do_not_end_alike() -> None:
+    """The eight shots that ended 3-8 m from the goal are far out; the one at 1.74 m lies just
+    inside the outer fence (0.42 + 3 x 0.30 m from the median 0.44 m)."""
     alike = ending_alike("ball_goal_distance", SEED_202)
-    assert alike.tolist() == [v <= 0.72 for v in SEED_202]
+    assert alike.tolist() == [v < 2.0 for v in SEED_202]
 
 
 def test_a_spread_without_outliers_is_kept_whole() -> None:
