@@ -69,10 +69,11 @@ class DQNConfig:
     below 90 % on some recordings, docs/method.md section 7)."""
     stop_at: float | None = 0.95
     """Training stops before the budget once a learning-curve point reaches this success and
-    `confirm_episodes` further greedy attempts on starts of their own bring the pooled rate to
-    it too (None: always spend the whole budget)."""
-    confirm_episodes: int = 50
-    """Attempts of the confirmation that a curve point high enough to stop is no fluke."""
+    `confirm_episodes` further greedy attempts on starts of their own reach it too (None:
+    always spend the whole budget)."""
+    confirm_episodes: int = 100
+    """Attempts of the confirmation that a curve point high enough to stop is no fluke (at
+    0.95, a module that succeeds 88 % of the time passes it with probability 0.01)."""
 
     def __post_init__(self) -> None:
         if self.frames < self.frames_per_batch or self.frames_per_batch < 1:
@@ -161,15 +162,14 @@ def replay_buffer(config: DQNConfig, gamma: float):
 
 
 def confirmed_stop(point: dict, stop_at: float | None, confirm: Callable[[], dict]) -> bool:
-    """Whether training may stop at the learning-curve `point` (an evaluation's ``successes``,
-    ``episodes`` and ``success_rate``): it reaches `stop_at`, and so does its pooled rate with
-    the further evaluation `confirm` runs (only then), recorded in `point` as ``confirmed``."""
+    """Whether training may stop at the learning-curve `point` (an evaluation's
+    ``success_rate``): it reaches `stop_at`, and so does the further evaluation `confirm` runs
+    (only then) on its own, recorded in `point` as ``confirmed``. The point is not pooled into
+    it: among many curve points the one that reaches `stop_at` is picked for being high, and
+    pooling it let an 88 % module stop on a 29/30 point and a 48/50 confirmation."""
     if stop_at is None or point["success_rate"] < stop_at:
         return False
-    confirmation = confirm()
-    point["confirmed"] = (point["successes"] + confirmation["successes"]) / (
-        point["episodes"] + confirmation["episodes"]
-    )
+    point["confirmed"] = confirm()["success_rate"]
     return point["confirmed"] >= stop_at
 
 

@@ -28,9 +28,9 @@ BUDGET = DQNConfig(
 
 def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path) -> None:
     """With `stop_at` 0.3 the approach stops at the first curve point whose 10 attempts and 10
-    confirming ones reach 30 % together, before the budget; the stop is recorded (pooled rate
-    on the point), the weights kept are the ones it stopped at, and a resumed training from its
-    checkpoint does not train on."""
+    confirming ones each reach 30 %, before the budget; the stop is recorded (the
+    confirmation's own rate on the point), the weights kept are the ones it stopped at, and a
+    resumed training from its checkpoint does not train on."""
     checkpoint = tmp_path / "LM1.pt"
     config = DQNConfig(**{**BUDGET.__dict__, "stop_at": 0.3, "checkpoint_every": 10**6})
     module = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
@@ -61,3 +61,24 @@ def test_n_step_returns_train_and_bad_budgets_are_refused() -> None:
         DQNConfig(n_steps=0)
     with pytest.raises(ValueError, match=r"stop_at must be in \(0, 1\] or None, got 1.5"):
         DQNConfig(stop_at=1.5)
+
+
+@pytest.mark.parametrize(
+    ("point", "confirmation", "stops"),
+    [(29, 94, False), (29, 95, True), (28, 100, None)],
+)
+def test_the_confirmation_alone_must_reach_the_target(point, confirmation, stops) -> None:
+    """A 29/30 curve point with a 94/100 confirmation does not stop at 0.95 (pooled, 123/130,
+    it would); 95/100 does; a 28/30 point is below the target and runs no confirmation."""
+    from learner.act.dqn import confirmed_stop
+
+    calls = []
+
+    def confirm() -> dict:
+        calls.append(1)
+        return {"episodes": 100, "successes": confirmation, "success_rate": confirmation / 100}
+
+    entry = {"episodes": 30, "successes": point, "success_rate": point / 30}
+    assert confirmed_stop(entry, 0.95, confirm) is bool(stops)
+    assert len(calls) == (stops is not None)
+    assert entry.get("confirmed") == (None if stops is None else confirmation / 100)
