@@ -208,8 +208,11 @@ def goal_region(
     """The goal of one variable: centred on the finite `goal_values` (median; circular mean for
     angles), wide enough for `quantile` of them, and, when `capped`, no wider than one state
     (the variable's resolution there, seen with the median of the goal samples' predicted
-    `noise`, as a goal region's box is), with an acting tolerance (`acting_tolerance`) when the
-    noise is known; ValueError when none is finite."""
+    `noise`, as a goal region's box is), with an acting tolerance (`acting_tolerance`) for a
+    reached variable when the noise is known; ValueError when none is finite. A kept variable
+    keeps its observed tolerance when acting: it is a constraint the module holds all along, and
+    holding it to the deconvolved width made the pass turn give up a ball drifting 0.25 rad off
+    the kicker (ends as lost at twice the tolerance), which the observed width still holds."""
     goal_values = goal_values[np.isfinite(goal_values)]
     if goal_values.size == 0:
         raise ValueError(f"{name}: no observed value at the goal to place a region around")
@@ -222,7 +225,7 @@ def goal_region(
     typical = float(np.nanmedian(noise)) if known else 0.0
     tolerance = round(min(observed, float(resolution(name, centre, typical))), 4)
     acting = None
-    if known and typical > 0:
+    if role == "reach" and known and typical > 0:
         acting = round(min(acting_tolerance(observed, typical, quantile), tolerance), 4) or None
     return VariableGoal(name, role, round(centre, 4), tolerance, scale, acting)
 

@@ -46,8 +46,9 @@ class VariableGoal:
     scale: float
     """Typical spread of the variable while watching (normalises the proxy value and inputs)."""
     acting_tolerance: float | None = None
-    """Half-width of the goal when the observer reaches it itself (`ModuleSpec.acting`): the
-    demonstrators' own precision, the observer's noise on them taken out; None: `tolerance`."""
+    """Half-width of a reached variable's goal when the observer reaches it itself
+    (`ModuleSpec.acting`): the demonstrators' own precision, the observer's noise on them taken
+    out (`learner.discovery.goals.acting_tolerance`); None: `tolerance`."""
 
     @property
     def arbitrary(self) -> bool:

@@ -113,3 +113,10 @@ def test_without_a_noise_model_the_acting_goal_is_the_observed_one() -> None:
         goal_region("ball_angle", "reach", values, 0.4, 0.97, capped=True).acting_tolerance is None
     )
     assert acting_tolerance(0.1, 0.1, 0.97) == 0.1  # all noise: one noise std
+
+
+def test_a_kept_variable_acts_with_its_observed_tolerance() -> None:
+    rng = np.random.default_rng(1)
+    seen = rng.normal(0.0, 0.03, 500) + rng.normal(0.0, 0.08, 500)
+    goal = goal_region("ball_angle", "keep", seen, 0.4, 0.97, capped=True, noise=np.full(500, 0.08))
+    assert goal.acting_tolerance is None
