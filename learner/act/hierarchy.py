@@ -91,7 +91,7 @@ class Hierarchy:
         `updates_per_episode` gradient steps; a learning-curve point (`eval_episodes` greedy
         attempts) every `eval_every` attempts and after the last, whose best weights are kept;
         with `HierarchyConfig.stop_at`, training ends at the first point that reaches it and
-        whose confirmation on further attempts agrees (pooled)."""
+        whose confirmation on further attempts reaches it too."""
         from torchrl.data import Categorical, LazyTensorStorage, ReplayBuffer
 
         c = self.task.config
