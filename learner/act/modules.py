@@ -57,8 +57,6 @@ class BehaviorModule:
         self, spec: ModuleSpec, network: torch.nn.Module, stats: TrainingStats | None = None
     ):
         self.spec = spec
-        self.acting = spec.acting()
-        """The goal it practised (`ModuleSpec.acting`): inputs, value and `reached` use it."""
         self.network = network
         self.stats = stats or TrainingStats()
 
@@ -68,14 +66,14 @@ class BehaviorModule:
 
     def q_values(self, features: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            return self.network(torch.from_numpy(encode(self.acting, features))).numpy()
+            return self.network(torch.from_numpy(encode(self.spec, features))).numpy()
 
     def unshaped_value(self, features: np.ndarray) -> np.ndarray:
         """(T,) max_a Q + phi: with potential-based shaping the learned Q(s) is the task's value
         minus phi(s), which is *higher* far from the goal; adding phi back gives the value of
         reaching the goal, which rises as the demonstrator approaches it."""
         q = self.q_values(features).max(axis=1)
-        return q + potential(self.acting, features, RobotConfig(), self.stats.shaping)
+        return q + potential(self.spec, features, RobotConfig(), self.stats.shaping)
 
     def value(self, features: np.ndarray) -> np.ndarray:
         """(T,) `unshaped_value` mapped so its practice range `value_range` is 0..1; NaN where a
@@ -86,13 +84,7 @@ class BehaviorModule:
         return np.where(observed, v, np.nan)
 
     def in_goal(self, features: np.ndarray) -> np.ndarray:
-        """Whether the features (a demonstrator's, seen by the observer) are in the observed goal
-        region: what the suppression of attention recognises."""
         return self.spec.in_goal(features)
-
-    def reached(self, features: np.ndarray) -> np.ndarray:
-        """Whether the observer's own features are in the goal it practised: where it stops."""
-        return self.acting.in_goal(features)
 
     def act(self, features: np.ndarray) -> int:
         """Greedy motion primitive for one feature vector."""

@@ -158,8 +158,8 @@ class OptionsTask:
         parts = []
         for m in self.modules:
             v = m.value(f[None])[0]
-            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.reached(f[None])[0])]
-        parts += [x for m in self.modules for x in encode(m.acting, f[None])[0]]
+            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.in_goal(f[None])[0])]
+        parts += [x for m in self.modules for x in encode(m.spec, f[None])[0]]
         parts += list(encode(self.result, f[None])[0])
         return np.asarray(parts, dtype=np.float32)
 
@@ -223,13 +223,13 @@ class OptionsTask:
         if option < len(self.modules):
             module = self.modules[option]
             limit = round(c.option_time_limit / self.decision_dt)
-            held = module.acting.kept(self._features())
+            held = module.spec.kept(self._features())
             while decisions < limit and not over:
                 f = self._features()
                 if (
-                    module.reached(f[None])[0]
+                    module.in_goal(f[None])[0]
                     or np.isnan(f[module.spec.columns]).any()
-                    or module.acting.lost(f, held)
+                    or module.spec.lost(f, held)
                 ):
                     break
                 act = primitive_action(module.act(f[None]), self.soccer.config.robot)
@@ -273,7 +273,7 @@ class OptionsTask:
         ball is within 0.3 m ahead. At least one option is always available."""
         f = self._features()[None]
         mask = np.array(
-            [not bool(m.reached(f)[0]) for m in self.modules]
+            [not bool(m.in_goal(f)[0]) for m in self.modules]
             + [self._kick_available()] * len(self.config.kick_powers)
         )
         return mask if mask.any() else np.ones_like(mask)

@@ -132,7 +132,7 @@ class PracticeEnv(gymnasium.Env):
     ):
         from msl_env import soccer_v0
 
-        self.module_spec = spec.acting()
+        self.module_spec = spec
         self.config = config or PracticeConfig()
         self.soccer = soccer_v0.parallel_env(
             scenario="free", config=env_config, render_mode=render_mode

@@ -18,8 +18,6 @@ samples that arrived in that region:
 
 from __future__ import annotations
 
-from statistics import NormalDist
-
 import numpy as np
 
 from learner.discovery.arrivals import WatchedSamples
@@ -208,33 +206,14 @@ def goal_region(
     """The goal of one variable: centred on the finite `goal_values` (median; circular mean for
     angles), wide enough for `quantile` of them, and, when `capped`, no wider than one state
     (the variable's resolution there, seen with the median of the goal samples' predicted
-    `noise`, as a goal region's box is), with an acting tolerance (`acting_tolerance`) for a
-    reached variable when the noise is known; ValueError when none is finite. A kept variable
-    keeps its observed tolerance when acting: it is a constraint the module holds all along, and
-    holding it to the deconvolved width made the pass turn give up a ball drifting 0.25 rad off
-    the kicker (ends as lost at twice the tolerance), which the observed width still holds."""
+    `noise`, as a goal region's box is); ValueError when none is finite."""
     goal_values = goal_values[np.isfinite(goal_values)]
     if goal_values.size == 0:
         raise ValueError(f"{name}: no observed value at the goal to place a region around")
     centre = centre_of(name, goal_values)
     err = np.abs(difference(name, goal_values, centre))
-    observed = float(max(np.quantile(err, quantile), 1e-3))
-    if not capped:
-        return VariableGoal(name, role, round(centre, 4), round(observed, 4), scale)
-    known = noise is not None and np.isfinite(noise).any()
-    typical = float(np.nanmedian(noise)) if known else 0.0
-    tolerance = round(min(observed, float(resolution(name, centre, typical))), 4)
-    acting = None
-    if role == "reach" and known and typical > 0:
-        acting = round(min(acting_tolerance(observed, typical, quantile), tolerance), 4) or None
-    return VariableGoal(name, role, round(centre, 4), tolerance, scale, acting)
-
-
-def acting_tolerance(observed: float, noise: float, quantile: float) -> float:
-    """The demonstrators' own precision behind an `observed` `quantile` of the goal samples'
-    errors, each seen with camera noise of std `noise`: for Gaussian true errors and noise the
-    observed quantile is z * sqrt(s_true^2 + noise^2), z the normal quantile of `quantile`
-    (two-sided), so the true one is sqrt(observed^2 - (z * noise)^2). Never below one noise std:
-    finer than that the watched data cannot tell the demonstrators' precision apart."""
-    z = NormalDist().inv_cdf(0.5 + quantile / 2.0)
-    return float(max(np.sqrt(max(observed**2 - (z * noise) ** 2, 0.0)), noise))
+    tolerance = float(max(np.quantile(err, quantile), 1e-3))
+    if capped:
+        typical = np.nanmedian(noise) if noise is not None and np.isfinite(noise).any() else 0.0
+        tolerance = min(tolerance, float(resolution(name, centre, typical)))
+    return VariableGoal(name, role, round(centre, 4), round(tolerance, 4), scale)

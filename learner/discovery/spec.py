@@ -16,7 +16,7 @@ a learned value would (it is what the reward of the module pays for).
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -45,10 +45,6 @@ class VariableGoal:
     """Half-width of the goal region around `centre`; None for ``any``."""
     scale: float
     """Typical spread of the variable while watching (normalises the proxy value and inputs)."""
-    acting_tolerance: float | None = None
-    """Half-width of a reached variable's goal when the observer reaches it itself
-    (`ModuleSpec.acting`): the demonstrators' own precision, the observer's noise on them taken
-    out (`learner.discovery.goals.acting_tolerance`); None: `tolerance`."""
 
     @property
     def arbitrary(self) -> bool:
@@ -64,13 +60,6 @@ class VariableGoal:
             )
         if self.tolerance is not None and not self.tolerance > 0:
             raise ValueError(f"{self.name}: tolerance must be > 0, got {self.tolerance}")
-        if self.acting_tolerance is not None and not (
-            self.tolerance is not None and 0 < self.acting_tolerance <= self.tolerance
-        ):
-            raise ValueError(
-                f"{self.name}: acting_tolerance must be in (0, tolerance], "
-                f"got {self.acting_tolerance} (tolerance {self.tolerance})"
-            )
         if not self.scale > 0:
             raise ValueError(f"{self.name}: scale must be > 0, got {self.scale}")
 
@@ -100,21 +89,6 @@ class ModuleSpec:
             raise ValueError(f"module {self.name!r} has no variables")
         if not any(v.role == "reach" for v in self.variables):
             raise ValueError(f"module {self.name!r} reaches nothing: no variable has role 'reach'")
-
-    def acting(self) -> ModuleSpec:
-        """The goal the observer practises and acts for: each variable's `acting_tolerance`
-        in place of its tolerance. The observed tolerance is the demonstrators' precision *seen
-        through the observer's camera*; recognising a demonstrator's arrival needs that one,
-        but a module ending at its edge would aim a shot 0.2 rad off (docs/method.md)."""
-        return replace(
-            self,
-            variables=tuple(
-                v
-                if v.acting_tolerance is None
-                else replace(v, tolerance=v.acting_tolerance, acting_tolerance=None)
-                for v in self.variables
-            ),
-        )
 
     @property
     def variable_names(self) -> tuple[str, ...]:

@@ -73,13 +73,10 @@ def best_match(specs: list[ModuleSpec], paper_module: str) -> ModuleSpec | None:
 
 
 def describe(spec: ModuleSpec) -> list[tuple[str, str]]:
-    """(variable, goal) rows for a table: the centre and tolerance (and the narrower one the
-    observer acts for, where there is one), ``arbitrary`` for ``any``, and the role."""
+    """(variable, goal) rows for a table: the centre, ``arbitrary`` for ``any``, and the role."""
     rows = []
     for v in spec.variables:
         goal = ARBITRARY if v.arbitrary else f"{v.centre:.2f} ± {v.tolerance:.2f}"
-        if v.acting_tolerance is not None:
-            goal += f", acting ± {v.acting_tolerance:.2f}"
         rows.append((v.name, f"{goal} ({v.role})"))
     return rows
 

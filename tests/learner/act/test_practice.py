@@ -137,21 +137,6 @@ def test_a_start_in_the_goal_succeeds_on_the_first_decision() -> None:
     env.close()
 
 
-def test_practice_succeeds_only_within_the_acting_goal() -> None:
-    """The same start 0.1 rad off the ball, in the observed goal (0 +- 0.3 rad) but not in the
-    acting one (0 +- 0.05 rad): standing still is no success, the observer must turn on."""
-    spec = spec_of(
-        VariableGoal("ball_distance", "reach", 0.3, 0.2, 2.0),
-        VariableGoal("ball_angle", "reach", 0.0, 0.3, 0.5, acting_tolerance=0.05),
-        starts=[start_row(ball_distance=0.3, ball_angle=0.1)],
-    )
-    env = PracticeEnv(spec)
-    env.reset(seed=0, options={"start": "observed"})
-    _, _, terminated, _, info = env.step(STOP)
-    assert (terminated, info["success"]) == (False, False)
-    env.close()
-
-
 def test_driving_to_the_ball_ends_with_the_goal_reward() -> None:
     """From 1 m straight ahead, creeping forward (0.375 m/s) reaches the goal (< 0.15 m) within
     50 decisions; the last reward is +1 on top of the step cost and the shaping term."""

@@ -8,7 +8,6 @@ import pytest
 
 from learner.discovery.binning import EDGES
 from learner.discovery.goal_search import GoalRegion, locate, resolution
-from learner.discovery.goals import acting_tolerance, goal_region
 from learner.observe.features import FEATURES, feature_index
 
 
@@ -83,40 +82,3 @@ def test_no_arrival_is_no_goal() -> None:
     assert locate(("ball_distance",), np.empty((0, 1)), np.empty(0, int), 5) is None
     region = GoalRegion(("ball_distance",), (0.05,), (0.05,), 1.0, 3)
     assert not region.contains(np.full((1, len(FEATURES)), np.nan))[0]
-
-
-# --- the acting tolerance ----------------------------------------------------------------------
-
-
-@pytest.mark.parametrize(("true", "noise"), [(0.03, 0.08), (0.07, 0.04), (0.06, 0.02)])
-def test_the_acting_tolerance_recovers_the_true_spread_behind_the_noise(true, noise) -> None:
-    """2,000 goal values of true spread `true` seen with camera noise `noise`: the observed
-    97 % half-width is sqrt(true^2 + noise^2) * 2.17; the acting one is within 10 % of the true
-    values' own (never below one noise std)."""
-    rng = np.random.default_rng(5)
-    truth = rng.normal(0.0, true, 2000)
-    seen = truth + rng.normal(0.0, noise, truth.size)
-    goal = goal_region(
-        "ball_angle", "reach", seen, 0.4, 0.97, capped=True, noise=np.full(2000, noise)
-    )
-    own = float(np.quantile(np.abs(truth), 0.97))
-    assert goal.tolerance == pytest.approx(
-        min(np.quantile(np.abs(seen), 0.97), np.pi / 16), rel=0.02
-    )
-    assert goal.acting_tolerance == pytest.approx(max(own, noise), rel=0.1)
-    assert goal.acting_tolerance < goal.tolerance
-
-
-def test_without_a_noise_model_the_acting_goal_is_the_observed_one() -> None:
-    values = np.random.default_rng(0).normal(0.0, 0.05, 200)
-    assert (
-        goal_region("ball_angle", "reach", values, 0.4, 0.97, capped=True).acting_tolerance is None
-    )
-    assert acting_tolerance(0.1, 0.1, 0.97) == 0.1  # all noise: one noise std
-
-
-def test_a_kept_variable_acts_with_its_observed_tolerance() -> None:
-    rng = np.random.default_rng(1)
-    seen = rng.normal(0.0, 0.03, 500) + rng.normal(0.0, 0.08, 500)
-    goal = goal_region("ball_angle", "keep", seen, 0.4, 0.97, capped=True, noise=np.full(500, 0.08))
-    assert goal.acting_tolerance is None

@@ -265,32 +265,3 @@ def test_a_goal_with_fewer_variables_at_the_same_values_repeats_the_module() -> 
     assert not other_variable.repeats(turn)
     approach = spec(VariableGoal("ball_distance", "reach", 0.04, 0.05, 0.3))
     assert not approach.repeats(turn)
-
-
-# --- acting goal -----------------------------------------------------------------------------
-
-
-def test_the_acting_goal_swaps_in_each_acting_tolerance_and_keeps_the_rest() -> None:
-    """`acting()` narrows exactly the variables that carry an acting tolerance; in_goal of the
-    acting spec is the narrower test; the JSON round trip keeps the field; an old spec (no
-    acting tolerance) acts for its observed goal."""
-    spec = ModuleSpec(
-        "LM3",
-        (
-            VariableGoal("ball_distance", "reach", 0.05, 0.05, 2.0),
-            VariableGoal("ball_angle", "reach", 0.0, 0.2, 0.4, acting_tolerance=0.08),
-        ),
-    )
-    acting = spec.acting()
-    assert [v.tolerance for v in acting.variables] == [0.05, 0.08]
-    assert all(v.acting_tolerance is None for v in acting.variables)
-    off = features(ball_distance=0.05, ball_angle=0.12)
-    assert spec.in_goal(off)[0] and not acting.in_goal(off)[0]
-    assert ModuleSpec.from_json(spec.to_json()) == spec
-    assert turn_spec().acting() == turn_spec()
-
-
-@pytest.mark.parametrize("acting", [0.0, -0.1, 0.3])
-def test_an_acting_tolerance_outside_zero_to_the_tolerance_is_refused_by_name(acting) -> None:
-    with pytest.raises(ValueError, match=r"ball_angle: acting_tolerance must be in \(0, tolerance"):
-        VariableGoal("ball_angle", "reach", 0.0, 0.2, 0.4, acting_tolerance=acting)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from learner.discovery.spec import ModuleSpec, VariableGoal
-from learner.report.table_one import describe, matches, recovered
+from learner.report.table_one import matches, recovered
 
 
 def spec(name: str, *variables: tuple) -> ModuleSpec:
@@ -88,17 +88,3 @@ def test_a_behaviour_is_recovered_with_each_paper_module_exactly_once() -> None:
     assert not recovered("shoot", [SHOT_TURN, APPROACH], [APPROACH])  # a second approach
     assert recovered("shoot", [APPROACH, SHOT_TURN], [])
     assert recovered("mark", [APPROACH], []) is None
-
-
-def test_a_goal_is_described_with_its_acting_tolerance_where_it_has_one() -> None:
-    spec = ModuleSpec(
-        "LM3",
-        (
-            VariableGoal("ball_distance", "keep", 0.05, 0.06, 2.0),
-            VariableGoal("ball_goal_angle", "reach", 0.0, 0.17, 1.0, acting_tolerance=0.08),
-        ),
-    )
-    assert describe(spec) == [
-        ("ball_distance", "0.05 ± 0.06 (keep)"),
-        ("ball_goal_angle", "0.00 ± 0.17, acting ± 0.08 (reach)"),
-    ]
