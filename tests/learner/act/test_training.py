@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from learner import seeds
-from learner.act.dqn import DQNConfig
+from learner.act.dqn import DQNConfig, confirmed_stop
 from learner.act.modules import evaluate
 from learner.act.training import train_module
 from learner.discovery.spec import ModuleSpec, VariableGoal
@@ -65,13 +65,12 @@ def test_n_step_returns_train_and_bad_budgets_are_refused() -> None:
 
 @pytest.mark.parametrize(
     ("point", "confirmation", "stops"),
-    [(29, 94, False), (29, 95, True), (28, 100, None)],
+    [(30, 94, False), (29, 95, True), (28, 100, None)],
 )
 def test_the_confirmation_alone_must_reach_the_target(point, confirmation, stops) -> None:
-    """A 29/30 curve point with a 94/100 confirmation does not stop at 0.95 (pooled, 123/130,
-    it would); 95/100 does; a 28/30 point is below the target and runs no confirmation."""
-    from learner.act.dqn import confirmed_stop
-
+    """A 30/30 curve point with a 94/100 confirmation does not stop at 0.95 (pooled, 124/130 =
+    0.954, it would); 29/30 and 95/100 does; a 28/30 point is below the target and runs no
+    confirmation."""
     calls = []
 
     def confirm() -> dict:
