@@ -161,16 +161,29 @@ def replay_buffer(config: DQNConfig, gamma: float):
     )
 
 
-def confirmed_stop(point: dict, stop_at: float | None, confirm: Callable[[], dict]) -> bool:
+def confirmed_stop(point: dict, stop_at: float | None, confirm: Callable[[float], dict]) -> bool:
     """Whether training may stop at the learning-curve `point` (an evaluation's
-    ``success_rate``): it reaches `stop_at`, and so does the further evaluation `confirm` runs
-    (only then) on its own, recorded in `point` as ``confirmed``. The point is not pooled into
-    it: among many curve points the one that reaches `stop_at` is picked for being high, and
-    pooling it let an 88 % module stop on a 29/30 point and a 48/50 confirmation."""
+    ``success_rate``): it reaches `stop_at`, and so does the further evaluation
+    ``confirm(stop_at)`` runs (only then) on its own, recorded in `point` as ``confirmed`` (its
+    rate over the ``confirm_attempts`` it ran: it may give up once `stop_at` is out of reach,
+    `out_of_reach`, which leaves the decision as the whole evaluation's). The point is not
+    pooled into it: among many curve points the one that reaches `stop_at` is picked for being
+    high, and pooling it let an 88 % module stop on a 29/30 point and a 48/50 confirmation."""
     if stop_at is None or point["success_rate"] < stop_at:
         return False
-    point["confirmed"] = confirm()["success_rate"]
+    confirmation = confirm(stop_at)
+    point["confirmed"] = confirmation["success_rate"]
+    point["confirm_attempts"] = confirmation["episodes"]
     return point["confirmed"] >= stop_at
+
+
+def out_of_reach(successes: int, attempted: int, episodes: int, target: float | None) -> bool:
+    """Whether an evaluation of `episodes` attempts, `successes` in its first `attempted`, can
+    no longer end at a success rate of `target` even if every remaining attempt succeeds; its
+    rate over the attempts run is then below `target` too, so stopping it there changes no
+    decision taken on ``rate >= target`` (a confirmation of an 85 % policy ends after about 40
+    of its 100 attempts)."""
+    return target is not None and (successes + episodes - attempted) / episodes < target
 
 
 class BestWeights:

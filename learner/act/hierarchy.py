@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from learner import seeds
-from learner.act.dqn import BestWeights, DQNLearner, confirmed_stop
+from learner.act.dqn import BestWeights, DQNLearner, confirmed_stop, out_of_reach
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.repertoire import Repertoire, RepertoireError
@@ -68,11 +68,18 @@ class Hierarchy:
             q = self.network(torch.from_numpy(state[None]))[0].numpy()
         return int(np.argmax(np.where(mask, q, -np.inf)))
 
-    def evaluate(self, episodes: int = 100, seed: int = 20_000) -> dict:
-        """Greedy attempts: the env's true success and the inferred result, with trial counts."""
+    def evaluate(
+        self, episodes: int = 100, seed: int = 20_000, give_up_below: float | None = None
+    ) -> dict:
+        """Greedy attempts: the env's true success and the inferred result, with trial counts;
+        with `give_up_below`, over the attempts run until that success rate is out of reach
+        (`learner.act.dqn.out_of_reach`)."""
         task = self.task
-        true_success = reached = 0
+        true_success = reached = attempted = 0
         for k in range(episodes):
+            if out_of_reach(true_success, k, episodes, give_up_below):
+                break
+            attempted += 1
             state, done = task.reset(seed + k), False
             while not done:
                 state, _, terminated, truncated, _ = task.step(self.choose(state))
@@ -80,9 +87,9 @@ class Hierarchy:
             true_success += int(task.success)
             reached += int(task.reached)
         return {
-            "episodes": episodes,
+            "episodes": attempted,
             "successes": true_success,
-            "success_rate": true_success / episodes,
+            "success_rate": true_success / attempted,
             "result_reached": reached,
         }
 
@@ -119,8 +126,8 @@ class Hierarchy:
                 entry = {**point, "attempts": episode + 1, "env_steps": self.stats.env_steps}
                 self.stats.curve.append(entry)
                 best.offer(point["success_rate"], self.network)
-                confirm = partial(
-                    self.evaluate, c.confirm_episodes, seed=seeds.STOP_CONFIRMATION + episode
+                confirm = partial(  # called with the target, `give_up_below`
+                    self.evaluate, c.confirm_episodes, seeds.STOP_CONFIRMATION + episode
                 )
                 self.stats.stopped = confirmed_stop(entry, c.stop_at, confirm)
             if on_episode is not None:

@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import torch
 
-from learner.act.dqn import DQNConfig
+from learner.act.dqn import DQNConfig, out_of_reach
 from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size, potential
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
@@ -105,11 +105,16 @@ def evaluate(
     practice: PracticeConfig | None = None,
     env_config: SoccerConfig | None = None,
     start: str = "random",
+    give_up_below: float | None = None,
 ) -> dict:
-    """Greedy success rate over `episodes` seeded attempts from `start` ("random"/"observed")."""
+    """Greedy success rate over `episodes` seeded attempts from `start` ("random"/"observed");
+    with `give_up_below`, over the attempts run until that rate is out of reach
+    (`learner.act.dqn.out_of_reach`)."""
     env = PracticeEnv(module.spec, practice, env_config)
     successes, returns, lengths = 0, [], []
     for k in range(episodes):
+        if out_of_reach(successes, k, episodes, give_up_below):
+            break
         obs, _ = env.reset(seed=seed + k, options={"start": start})
         total, steps, done = 0.0, 0, False
         while not done:
@@ -122,9 +127,9 @@ def evaluate(
         lengths.append(steps)
     env.close()
     return {
-        "episodes": episodes,
+        "episodes": len(returns),
         "successes": successes,
-        "success_rate": successes / episodes,
+        "success_rate": successes / len(returns),
         "mean_return": float(np.mean(returns)),
         "mean_seconds": float(np.mean(lengths)) * env.dt,
     }

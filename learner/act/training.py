@@ -175,12 +175,13 @@ class _Practice:
         return confirmed_stop(
             entry,
             self.config.stop_at,
-            lambda: evaluate(
+            lambda target: evaluate(
                 module,
                 self.config.confirm_episodes,
                 self.seed + seeds.STOP_CONFIRMATION + self.stats.frames,
                 self.practice,
                 self.env_config,
+                give_up_below=target,
             ),
         )
 

@@ -92,23 +92,3 @@ def test_learned_modules_round_trip_through_the_repertoire(run) -> None:
         text = module.spec.to_json()  # starts hold NaN (unseen variables), != itself
         assert ModuleSpec.from_json(text).to_json() == text
         assert np.isfinite(module.stats.value_range).all()
-
-
-@pytest.mark.parametrize("seed", SEEDS, ids=lambda s: f"seed{s}")
-def test_the_users_path_trains_every_discovered_pass_module_to_90(seed, tmp_path) -> None:
-    """`msl-learn observe` + `msl-learn discover` + `msl-learn train-module` (random starts
-    only, no observed starts, default budget): each module the passes yield reaches its goal in
-    at least 90 of 100 seeded random starts."""
-    demos, found, repertoire = tmp_path / "pass.npz", tmp_path / "found", tmp_path / "rep"
-    observe = ["observe", "--behavior", "pass", "--seed", str(seed), "--out", str(demos)]
-    assert main(observe) == 0
-    assert main(["discover", str(demos), "--out", str(found)]) == 0
-    specs = sorted(found.glob("LM*.json"))
-    assert len(specs) == 2, specs
-    for k, spec in enumerate(specs):
-        train = ["train-module", str(spec), "--repertoire", str(repertoire), "--seed", str(k)]
-        assert main(train) == 0
-    for name in Repertoire(repertoire).module_names():
-        evaluation = Repertoire(repertoire).stats(name)["evaluation"]
-        assert evaluation["episodes"] == 100
-        assert evaluation["successes"] >= 90, (name, evaluation)

@@ -189,3 +189,12 @@ def test_the_higher_level_learns_with_the_modules_dqn_settings() -> None:
         2e-3, 32, 4, 0.05,
     )  # fmt: skip
     assert learner.loss_function == "smooth_l1" and learner.grad_clip == config.grad_clip
+
+
+def test_a_hierarchy_evaluation_gives_up_once_its_target_is_out_of_reach(task) -> None:
+    """Untrained options at 0.95 over 100 starts: the evaluation ends at its sixth failure, and
+    its successes are those of the same first starts evaluated in full."""
+    hierarchy = Hierarchy(task, seed=0)
+    partial = hierarchy.evaluate(100, seed=5, give_up_below=0.95)
+    assert partial["episodes"] - partial["successes"] == 6 and partial["episodes"] < 100
+    assert hierarchy.evaluate(partial["episodes"], seed=5)["successes"] == partial["successes"]

@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from learner import seeds
-from learner.act.dqn import DQNConfig, confirmed_stop
-from learner.act.modules import evaluate
+from learner.act.dqn import DQNConfig, confirmed_stop, out_of_reach
+from learner.act.modules import BehaviorModule, _mlp, evaluate
 from learner.act.training import train_module
 from learner.discovery.spec import ModuleSpec, VariableGoal
 
@@ -73,11 +73,37 @@ def test_the_confirmation_alone_must_reach_the_target(point, confirmation, stops
     confirmation."""
     calls = []
 
-    def confirm() -> dict:
-        calls.append(1)
+    def confirm(target: float) -> dict:
+        calls.append(target)
         return {"episodes": 100, "successes": confirmation, "success_rate": confirmation / 100}
 
     entry = {"episodes": 30, "successes": point, "success_rate": point / 30}
     assert confirmed_stop(entry, 0.95, confirm) is bool(stops)
-    assert len(calls) == (stops is not None)
+    assert calls == ([] if stops is None else [0.95])
     assert entry.get("confirmed") == (None if stops is None else confirmation / 100)
+
+
+@pytest.mark.parametrize(
+    ("successes", "attempted", "out"),
+    [(94, 99, False), (94, 100, True), (89, 94, False), (88, 94, True), (0, 0, False)],
+)
+def test_a_confirmation_gives_up_only_when_its_target_is_out_of_reach(
+    successes, attempted, out
+) -> None:
+    """At 0.95 over 100 attempts: 94 of 99 can still end at 95 (the last succeeding); 94 of 100
+    cannot; 89 of 94 can (six attempts left), 88 of 94 cannot; no target never gives up."""
+    assert out_of_reach(successes, attempted, 100, 0.95) is out
+    assert not out_of_reach(successes, attempted, 100, None)
+
+
+def test_an_evaluation_that_gives_up_ran_its_first_attempts_unchanged() -> None:
+    """An untrained approach (random weights) evaluated with `give_up_below` 0.95 over 100
+    starts ends at its sixth failure; its successes are those of the same first starts
+    evaluated in full, so the rate below the target is the whole evaluation's verdict too."""
+    torch.manual_seed(0)
+    module = BehaviorModule(NEAR, _mlp(NEAR, (8,)))
+    partial = evaluate(module, 100, seed=7, give_up_below=0.95)
+    assert partial["episodes"] - partial["successes"] == 6 and partial["episodes"] < 100
+    assert partial["success_rate"] < 0.95
+    full = evaluate(module, partial["episodes"], seed=7)
+    assert full["successes"] == partial["successes"]

@@ -1,0 +1,17 @@
+"""The acceptance files' shared watching: recorded demonstrations watched online, through the
+path that ``msl-learn run`` and ``msl-learn discover`` take (the `Watcher` per sample, a
+decision after every episode: `learner.discovery.watch`)."""
+
+from __future__ import annotations
+
+from demonstrators import record
+from learner.discovery import DiscoveryConfig, watch
+from learner.observe import CameraNoise, WatchConfig
+
+WATCH = WatchConfig()
+DISCOVERY = DiscoveryConfig()
+
+
+def watched_online(behavior: str, seed: int):
+    """41 demonstrations of `behavior` recorded at `seed`, watched with an empty repertoire."""
+    return watch(record(behavior, 41, seed=seed), [], WATCH, DISCOVERY, CameraNoise())
