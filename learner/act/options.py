@@ -75,9 +75,13 @@ class HierarchyConfig:
     """Training attempts between learning-curve points (0: only after the last)."""
     eval_episodes: int = 20
     """Greedy attempts per learning-curve point, each point on starts of its own."""
-    stop_at: float | None = 0.95
+    stop_at: float | None = 0.9
     """Training stops before `episodes` once a learning-curve point reaches this success and
-    `confirm_episodes` further attempts reach it too (None: every attempt)."""
+    `confirm_episodes` further attempts reach it too (None: every attempt). Lower than the
+    modules' 0.95: an integrated behaviour is capped by its modules' precision (shots at
+    0.85-0.95), so at 0.95 most hierarchies spent all their attempts; over six recording seeds
+    0.9 cut the hierarchies' env steps by 41 % (passes) and 24 % (shots) for 3 and 1.5 points
+    of success on average (docs/method.md section 7, "The hierarchy's budget")."""
     confirm_episodes: int = 100
     """Attempts of the confirmation that a curve point high enough to stop is no fluke."""
     loss_function: str = "smooth_l1"
