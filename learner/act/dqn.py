@@ -181,8 +181,8 @@ def out_of_reach(successes: int, attempted: int, episodes: int, target: float | 
     """Whether an evaluation of `episodes` attempts, `successes` in its first `attempted`, can
     no longer end at a success rate of `target` even if every remaining attempt succeeds; its
     rate over the attempts run is then below `target` too, so stopping it there changes no
-    decision taken on ``rate >= target`` (a confirmation of an 85 % policy ends after about 40
-    of its 100 attempts)."""
+    decision taken on ``rate >= target`` (at 0.95, a confirmation of an 85 % policy ends after
+    about 40 of its 100 attempts)."""
     return target is not None and (successes + episodes - attempted) / episodes < target
 
 
