@@ -230,6 +230,7 @@ class PracticeEnv(gymnasium.Env):
         self._decisions = 0
         self._unseen = 0
         self._kept = self.module_spec.kept(self._features)
+        self._phi = self.potential(self._features)
         return encode(self.module_spec, self._features)[0], {
             "success": False,
             "observed_start": observed,
@@ -255,7 +256,6 @@ class PracticeEnv(gymnasium.Env):
             ):
                 ended = True
                 break
-        previous = self._features
         self._features = self._own(self._obs)
         self._decisions += 1
         self._unseen = self._unseen + 1 if np.isnan(self._features[0]) else 0
@@ -265,7 +265,7 @@ class PracticeEnv(gymnasium.Env):
             or self._unseen * self.dt >= self.config.lost_sight
             or self.module_spec.lost(self._features, self._kept)
         )
-        reward = -self.config.step_cost + self._shaping(previous, self._features)
+        reward = -self.config.step_cost + self._shaping()
         if success:
             reward += 1.0
         elif failed:
@@ -292,8 +292,10 @@ class PracticeEnv(gymnasium.Env):
             )[0]
         )
 
-    def _shaping(self, before: np.ndarray, after: np.ndarray) -> float:
-        return self.potential(after) - self.potential(before) if self.config.shaping else 0.0
+    def _shaping(self) -> float:
+        """phi(s') - phi(s) for the step just taken (phi(s) kept from the step before)."""
+        before, self._phi = self._phi, self.potential(self._features)
+        return self._phi - before
 
     def render(self):
         return self.soccer.render()
