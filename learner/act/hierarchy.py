@@ -15,6 +15,7 @@ what ran before it in the process.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from typing import NamedTuple
@@ -23,6 +24,7 @@ import numpy as np
 import torch
 
 from learner import seeds
+from learner.act.cores import run_attempts
 from learner.act.dqn import BestWeights, DQNLearner, confirmed_stop, out_of_reach
 from learner.act.modules import BehaviorModule
 from learner.act.options import HierarchyConfig, OptionsTask
@@ -73,24 +75,15 @@ class Hierarchy:
     ) -> dict:
         """Greedy attempts: the env's true success and the inferred result, with trial counts;
         with `give_up_below`, over the attempts run until that success rate is out of reach
-        (`learner.act.dqn.out_of_reach`)."""
-        task = self.task
-        true_success = reached = attempted = 0
-        for k in range(episodes):
-            if out_of_reach(true_success, k, episodes, give_up_below):
-                break
-            attempted += 1
-            state, done = task.reset(seed + k), False
-            while not done:
-                state, _, terminated, truncated, _ = task.step(self.choose(state))
-                done = terminated or truncated
-            true_success += int(task.success)
-            reached += int(task.reached)
+        (`learner.act.dqn.out_of_reach`). Shared with the second core inside
+        `learner.act.cores.two_cores`."""
+        outcomes = run_attempts(partial(_attempts, self), seed, episodes, give_up_below)
+        successes = sum(success for success, _ in outcomes)
         return {
-            "episodes": attempted,
-            "successes": true_success,
-            "success_rate": true_success / attempted,
-            "result_reached": reached,
+            "episodes": len(outcomes),
+            "successes": successes,
+            "success_rate": successes / len(outcomes),
+            "result_reached": sum(reached for _, reached in outcomes),
         }
 
     def train(self, seed: int = 0, on_episode=None) -> HierarchyStats:
@@ -154,6 +147,24 @@ class Hierarchy:
             )
             state, mask, done = nxt, next_mask, terminated or truncated
         return transitions
+
+
+def _attempts(
+    hierarchy: Hierarchy, seeds: Sequence[int], episodes: int, give_up_below: float | None
+) -> list[tuple[bool, bool]]:
+    """(true success, result reached) of greedy attempts from `seeds`, until `give_up_below`
+    is out of reach for an evaluation of `episodes` (`learner.act.cores.Attempts`)."""
+    task, outcomes, successes = hierarchy.task, [], 0
+    for k, seed in enumerate(seeds):
+        if out_of_reach(successes, k, episodes, give_up_below):
+            break
+        state, done = task.reset(seed), False
+        while not done:
+            state, _, terminated, truncated, _ = task.step(hierarchy.choose(state))
+            done = terminated or truncated
+        successes += int(task.success)
+        outcomes.append((bool(task.success), bool(task.reached)))
+    return outcomes
 
 
 class OptionTransition(NamedTuple):

@@ -9,11 +9,14 @@ is learned. `evaluate` measures a module's greedy success from seeded starts; `s
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from functools import partial
 
 import numpy as np
 import torch
 
+from learner.act.cores import run_attempts
 from learner.act.dqn import DQNConfig, out_of_reach
 from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size, potential
 from learner.act.primitives import PRIMITIVE_NAMES
@@ -109,13 +112,37 @@ def evaluate(
 ) -> dict:
     """Greedy success rate over `episodes` seeded attempts from `start` ("random"/"observed");
     with `give_up_below`, over the attempts run until that rate is out of reach
-    (`learner.act.dqn.out_of_reach`)."""
+    (`learner.act.dqn.out_of_reach`). Shared with the second core inside
+    `learner.act.cores.two_cores`."""
+    attempts = partial(_attempts, module, practice, env_config, start)
+    outcomes = run_attempts(attempts, seed, episodes, give_up_below)
+    successes, returns, seconds = (np.array(column) for column in zip(*outcomes, strict=True))
+    return {
+        "episodes": len(outcomes),
+        "successes": int(successes.sum()),
+        "success_rate": float(successes.mean()),
+        "mean_return": float(returns.mean()),
+        "mean_seconds": float(seconds.mean()),
+    }
+
+
+def _attempts(
+    module: BehaviorModule,
+    practice: PracticeConfig | None,
+    env_config: SoccerConfig | None,
+    start: str,
+    seeds: Sequence[int],
+    episodes: int,
+    give_up_below: float | None,
+) -> list[tuple[bool, float, float]]:
+    """(success, return, seconds) of greedy attempts from `seeds`, until `give_up_below` is out
+    of reach for an evaluation of `episodes` (`learner.act.cores.Attempts`)."""
     env = PracticeEnv(module.spec, practice, env_config)
-    successes, returns, lengths = 0, [], []
-    for k in range(episodes):
+    outcomes, successes = [], 0
+    for k, seed in enumerate(seeds):
         if out_of_reach(successes, k, episodes, give_up_below):
             break
-        obs, _ = env.reset(seed=seed + k, options={"start": start})
+        obs, _ = env.reset(seed=seed, options={"start": start})
         total, steps, done = 0.0, 0, False
         while not done:
             obs, reward, terminated, truncated, info = env.step(module.act_encoded(obs))
@@ -123,16 +150,9 @@ def evaluate(
             steps += 1
             done = terminated or truncated
         successes += int(info["success"])
-        returns.append(total)
-        lengths.append(steps)
+        outcomes.append((bool(info["success"]), total, steps * env.dt))
     env.close()
-    return {
-        "episodes": len(returns),
-        "successes": successes,
-        "success_rate": successes / len(returns),
-        "mean_return": float(np.mean(returns)),
-        "mean_seconds": float(np.mean(lengths)) * env.dt,
-    }
+    return outcomes
 
 
 def save_module(

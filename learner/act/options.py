@@ -128,7 +128,8 @@ class OptionsTask:
         from demonstrators import make_policy
         from msl_env import soccer_v0
 
-        self.partners = {a: make_policy(name, a) for a, name in (partners or {}).items()}
+        self.partner_names = dict(partners or {})
+        self.partners = {a: make_policy(name, a) for a, name in self.partner_names.items()}
         self.modules = modules
         self.result = result
         self.scenario = scenario
@@ -140,6 +141,13 @@ class OptionsTask:
         self.decision_dt = self.soccer.config.dt * DECISION_REPEAT
         self.frames: list[np.ndarray] = []
         self.render_mode = render_mode
+        self._own_for: np.ndarray | None = None  # the observation `_own` was computed from
+
+    def __reduce__(self):
+        """Pickled as what it is built from (a fresh world on the other side: the second core's
+        evaluations, `learner.act.cores`)."""
+        arguments = (self.modules, self.result, self.scenario, self.config, self.soccer.config)
+        return type(self), (*arguments, self.render_mode, self.partner_names)
 
     @property
     def option_names(self) -> list[str]:
@@ -154,8 +162,12 @@ class OptionsTask:
 
     # ---------------------------------------------------------------------------------- state
     def _features(self) -> np.ndarray:
-        relational = relational_features(self._obs[None], None, "receiver", agent="observer")[0]
-        return np.append(relational, np.nan)
+        """The observer's own variables now (computed once per control step: an option's end
+        reads them for the state, the initiation sets and the result; read-only)."""
+        if self._own_for is not self._obs:
+            relational = relational_features(self._obs[None], None, "receiver", agent="observer")
+            self._own, self._own_for = np.append(relational[0], np.nan), self._obs
+        return self._own
 
     def state(self) -> np.ndarray:
         f = self._features()

@@ -23,6 +23,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
     add_config_arguments(parser)
     parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
+    add_one_core_argument(parser)
+
+
+def add_one_core_argument(parser: argparse.ArgumentParser) -> None:
+    """``--one-core``: no second process for the evaluations (`learner.act.cores`)."""
+    parser.add_argument(
+        "--one-core",
+        action="store_true",
+        help="keep every evaluation in this process (default: share each with a second one; "
+        "the outcomes are the same)",
+    )
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -106,13 +117,13 @@ def build_config(args: argparse.Namespace) -> RunConfig:
 
 def main(args: argparse.Namespace) -> int:
     if args.resume:
-        summary = run(args.resume, resume=True)
+        summary = run(args.resume, resume=True, second_core=not args.one_core)
         root = args.resume
     else:
         config = build_config(args)
         if args.seed is not None:
             config = config.with_settings({"seed": args.seed})
-        summary = run(args.out, config)
+        summary = run(args.out, config, second_core=not args.one_core)
         root = args.out
     for behavior, entry in summary["behaviors"].items():
         print(f"{behavior}: {_outcome(entry)}")

@@ -10,10 +10,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from learner.act.cores import two_cores
 from learner.act.dqn import DQNConfig
 from learner.act.modules import evaluate, save_module
 from learner.act.repertoire import Repertoire
 from learner.act.training import train_module
+from learner.cli.run import add_one_core_argument
 from learner.discovery.spec import ModuleSpec
 
 
@@ -26,6 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--checkpoint", help="checkpoint file (default: REPERTOIRE/.checkpoints/NAME.pt)"
     )
     parser.add_argument("--trials", type=int, default=100, help="evaluation attempts")
+    add_one_core_argument(parser)
     parser.add_argument(
         "--checkpoint-every",
         type=int,
@@ -65,11 +68,12 @@ def main(args: argparse.Namespace) -> int:
         checkpoint_every=args.checkpoint_every,
         stop_at=args.stop_at,
     )
-    with tqdm(total=config.frames, desc=f"train {spec.name}") as bar:
+    bar = tqdm(total=config.frames, desc=f"train {spec.name}")
+    with bar, two_cores(not args.one_core):
         module = train_module(
             spec, config, seed=args.seed, checkpoint=checkpoint, on_progress=bar.update
         )
-    evaluation = evaluate(module, args.trials)
+        evaluation = evaluate(module, args.trials)
     save_module(repertoire, module, evaluation)
     ok, n = evaluation["successes"], evaluation["episodes"]
     print(f"{spec.name}: {ok}/{n} successes from random starts")

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from learner import seeds
+from learner.act.cores import two_cores
 from learner.act.training import one_thread
 from learner.loop.config import RunConfig
 from learner.loop.demos import given_demos
@@ -20,8 +21,15 @@ from learner.loop.stages import BehaviorStages
 from learner.loop.storage import RunFolder
 
 
-def run(root: str | Path, config: RunConfig | None = None, resume: bool = False) -> dict:
-    """Run (or resume) the whole loop into `root`; returns the summary."""
+def run(
+    root: str | Path,
+    config: RunConfig | None = None,
+    resume: bool = False,
+    second_core: bool = True,
+) -> dict:
+    """Run (or resume) the whole loop into `root`; returns the summary. With `second_core`,
+    every evaluation shares its attempts with a worker process (`learner.act.cores`: the same
+    outcomes, in about half the wall)."""
     folder = RunFolder(root)
     if resume:
         config = RunConfig.from_dict(folder.read_json("config.json"))
@@ -34,7 +42,7 @@ def run(root: str | Path, config: RunConfig | None = None, resume: bool = False)
     env_config = config.env
     summary = (resume and folder.read_json_if_any("summary.json")) or {}
     summary.setdefault("behaviors", {})
-    with one_thread():
+    with one_thread(), two_cores(second_core):
         for index, behavior in enumerate(config.behaviors):
             started = time.perf_counter()
             seed = config.seed + seeds.BEHAVIOR_STRIDE * index

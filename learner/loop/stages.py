@@ -6,26 +6,30 @@ media.
 2. **discover**: watch them online (`learner.discovery.watching.watch`: attention suppressed by
    the modules already in the repertoire, a decision after every episode); the new modules
    are the last decision's; the behaviour's result is inferred (`learner.discovery.outcome`);
-3. **train** each new module by DQN in the observer's body (`learner.act.training`), into the
-   repertoire;
+3. **train** each new module by DQN in the observer's body (`learner.act.training`), two at a
+   time on the machine's two cores (`learner.act.cores`), into the repertoire;
 4. **integrate**: train the options hierarchy over *every* module of the repertoire and the
    kick (`learner.act.hierarchy`), evaluate it, and store it;
 5. **media**: GIFs of the new modules and of the integrated behaviour.
 
 Each stage writes its outputs atomically into the run folder (`learner.loop.storage`) and is
-recorded in its ledger when done, so a resumed run skips it; module training also resumes
+recorded in its ledger, with its wall seconds, when done, so a resumed run skips it; module training also resumes
 mid-way from its checkpoint.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import asdict
+from functools import partial
+from pathlib import Path
 
 from tqdm import tqdm
 
 from demonstrators import DemonstrationSet, record
 from learner import seeds
+from learner.act.cores import in_turn
 from learner.act.hierarchy import Hierarchy, load_hierarchy, save_hierarchy
 from learner.act.modules import BehaviorModule, evaluate, load_module, load_modules, save_module
 from learner.act.options import OptionsTask
@@ -54,8 +58,8 @@ NO_RESULT = (
 )
 
 
-def _bar(total: int, desc: str) -> tqdm:
-    return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True)
+def _bar(total: int, desc: str, position: int = 0) -> tqdm:
+    return tqdm(total=total, desc=desc, leave=False, dynamic_ncols=True, position=position)
 
 
 class BehaviorStages:
@@ -75,12 +79,23 @@ class BehaviorStages:
     def _once(self, stage: str, work: Callable[[], None]) -> None:
         name = f"{self.behavior}:{stage}"
         if name not in self.folder.done():
+            started = time.perf_counter()
             work()
-            self.folder.mark(name)
+            self.folder.mark(name, time.perf_counter() - started)
 
     def run(self) -> dict:
         """Every stage in turn (up to `RunConfig.stop_after`); returns the behaviour's entry of
-        the run summary."""
+        the run summary, with the wall seconds of each of its stages."""
+        entry = self._stages()
+        prefix = f"{self.behavior}:"
+        entry["stage_seconds"] = {
+            stage.removeprefix(prefix): seconds
+            for stage, seconds in self.folder.stage_seconds().items()
+            if stage.startswith(prefix)
+        }
+        return entry
+
+    def _stages(self) -> dict:
         self._once("record", self.record)
         if self.config.stop_after == "record":
             return {"stopped_after": "record"}
@@ -99,8 +114,8 @@ class BehaviorStages:
         }
         if self.config.stop_after == "discover":
             return {**entry, "stopped_after": "discover"}
-        for k, name in enumerate(disc["new"]):
-            self._once(f"train:{name}", lambda name=name, k=k: self.train(name, k))
+        self.train(disc["new"])
+        for name in disc["new"]:
             entry["modules"][name] = self.folder.training(name)["evaluation"]
         integrated = disc["result"] is not None and self.config.stop_after != "train"
         if integrated:
@@ -183,36 +198,41 @@ class BehaviorStages:
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
         self._save_traces(watched.traces, existing)
 
-    def train(self, name: str, index: int) -> None:
-        config, folder = self.config, self.folder
-        spec = folder.read_spec(name)
-        with _bar(config.dqn.frames, f"train {name}") as bar:
-            module = train_module(
-                spec,
-                config.dqn,
-                config.practice,
+    def train(self, names: list[str]) -> None:
+        """Train each of the new modules `names` not trained yet (the k-th from seed
+        ``seed + k``), two at a time on two cores (`learner.act.cores.in_turn`), and store them
+        in their order."""
+        folder, config = self.folder, self.config
+        todo = [
+            (k, name)
+            for k, name in enumerate(names)
+            if f"{self.behavior}:train:{name}" not in folder.done()
+        ]
+        tasks = [
+            partial(
+                trained_module,
+                folder.read_spec(name),
+                config,
                 self.env_config,
-                seed=self.seed + index,
-                checkpoint=folder.checkpoint(name),
-                on_progress=bar.update,
+                self.seed + k,
+                folder.checkpoint(name),
+                seeds.MODULE_EVALUATION + self.seed,
+                bar_position=position % 2,
             )
-        evaluation = evaluate(
-            module,
-            config.eval_trials,
-            seed=seeds.MODULE_EVALUATION + self.seed,
-            practice=config.practice,
-            env_config=self.env_config,
-        )
-        save_module(folder.repertoire, module, evaluation)
-        folder.write_json(
-            {
-                "stats": asdict(module.stats),
-                "evaluation": evaluation,
-                "env_steps": module.stats.frames * DECISION_REPEAT,
-            },
-            "training",
-            f"{name}.json",
-        )
+            for position, (k, name) in enumerate(todo)
+        ]
+        for (_, name), (module, evaluation, seconds) in zip(todo, in_turn(tasks), strict=True):
+            save_module(folder.repertoire, module, evaluation)
+            folder.write_json(
+                {
+                    "stats": asdict(module.stats),
+                    "evaluation": evaluation,
+                    "env_steps": module.stats.frames * DECISION_REPEAT,
+                },
+                "training",
+                f"{name}.json",
+            )
+            folder.mark(f"{self.behavior}:train:{name}", seconds)
 
     def integrate(self, dataset: DemonstrationSet) -> None:
         """Train the hierarchy over every learned module; the other robots play the parts they
@@ -292,6 +312,39 @@ class BehaviorStages:
         if integrated:
             steps += self.folder.hierarchy(self.behavior)["stats"]["env_steps"]
         return int(steps)
+
+
+def trained_module(
+    spec: ModuleSpec,
+    config: RunConfig,
+    env_config: SoccerConfig,
+    seed: int,
+    checkpoint: Path,
+    evaluation_seed: int,
+    bar_position: int = 0,
+) -> tuple[BehaviorModule, dict, float]:
+    """`spec` trained from `seed` (resumed from `checkpoint`) and evaluated over
+    `config.eval_trials` starts from `evaluation_seed`, with the wall seconds it took: a
+    picklable task for either core."""
+    started = time.perf_counter()
+    with _bar(config.dqn.frames, f"train {spec.name}", bar_position) as bar:
+        module = train_module(
+            spec,
+            config.dqn,
+            config.practice,
+            env_config,
+            seed=seed,
+            checkpoint=checkpoint,
+            on_progress=bar.update,
+        )
+    evaluation = evaluate(
+        module,
+        config.eval_trials,
+        seed=evaluation_seed,
+        practice=config.practice,
+        env_config=env_config,
+    )
+    return module, evaluation, time.perf_counter() - started
 
 
 def _result_names(result: dict) -> list[str]:

@@ -3,7 +3,7 @@
 ```
 RUN/
   config.json            the RunConfig (every parameter)
-  state.json             finished stages (resume skips them)
+  state.json             finished stages (resume skips them) and their wall seconds
   summary.json           success rates, env steps, wall time
   demos/<behavior>.npz   the recorded demonstrations (with ground truth)
   watch/<behavior>.npz   A, A_hat, remarkable samples, recognised kicks, goal entries per episode
@@ -122,15 +122,25 @@ class RunFolder:
             shutil.copyfileobj(src, fh)
 
     # ------------------------------------------------------------------------------- ledger
-    def done(self) -> set[str]:
+    def _ledger(self) -> dict:
         ledger = self.read_json_if_any("state.json") or {"done": []}
         if not isinstance(ledger, dict) or not isinstance(ledger.get("done"), list):
             raise ValueError(f"{self.root / 'state.json'} is damaged: no list of finished stages")
-        return set(ledger["done"])
+        return ledger
 
-    def mark(self, stage: str) -> None:
-        done = sorted(self.done() | {stage})
-        atomic_write_text(self.root / "state.json", json.dumps({"done": done}, indent=2))
+    def done(self) -> set[str]:
+        return set(self._ledger()["done"])
+
+    def stage_seconds(self) -> dict[str, float]:
+        """Wall seconds of every finished stage, as its run measured them."""
+        return dict(self._ledger().get("seconds", {}))
+
+    def mark(self, stage: str, seconds: float) -> None:
+        """Record `stage` as finished after `seconds` of wall."""
+        ledger = self._ledger()
+        ledger["done"] = sorted({*ledger["done"], stage})
+        ledger["seconds"] = {**ledger.get("seconds", {}), stage: round(seconds, 2)}
+        atomic_write_text(self.root / "state.json", json.dumps(ledger, indent=2))
 
 
 def _json_default(value: Any) -> Any:

@@ -87,10 +87,12 @@ def run_sweep(
 
 
 def run_one(root: str, config: dict) -> dict:
-    """One run of the loop into `root` (resumed if it was started), its metrics written."""
+    """One run of the loop into `root` (resumed if it was started), its metrics written; on
+    one core (Ray gives each run one CPU)."""
     folder = RunFolder(root)
     started = folder.root.joinpath("config.json").exists()
-    run(root, None if started else RunConfig.from_dict(config), resume=started)
+    run_config = None if started else RunConfig.from_dict(config)
+    run(root, run_config, resume=started, second_core=False)
     metrics = run_metrics(root)
     atomic_write_text(folder.root / METRICS, json.dumps(metrics, indent=2))
     return metrics

@@ -30,7 +30,8 @@ def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run:
     """Both behaviours pass through record, discover, (train), hierarchy; the folder holds the
     configuration, the summary with evaluations and trial counts, the inferred result and the
     attention the known modules explain (the shots, watched with the pass modules), the
-    repertoire with the hierarchies, the figures and the report with Table I."""
+    repertoire with the hierarchies, the figures and the report with Table I; the wall of
+    every stage."""
     done = set(json.loads((quick_run / "state.json").read_text())["done"])
     for behavior in ("pass", "shoot"):
         assert {f"{behavior}:record", f"{behavior}:discover", f"{behavior}:hierarchy"} <= done
@@ -38,6 +39,10 @@ def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run:
     for entry in summary["behaviors"].values():
         assert entry["hierarchy"]["episodes"] == RunConfig.quick().eval_trials
         assert entry["training_env_steps"] > 0
+        trained = {f"train:{name}" for name in entry["modules"]}
+        stages = {"record", "discover", "hierarchy", *trained}
+        assert set(entry["stage_seconds"]) == stages  # the wall of each, as the ledger has it
+        assert all(seconds > 0 for seconds in entry["stage_seconds"].values())
     assert summary["behaviors"]["pass"]["discovery"]["attention_share"] is None  # nothing known
     share = summary["behaviors"]["shoot"]["discovery"]["attention_share"]
     assert share["samples"] > 0 and 0 <= share["after"] <= share["before"] <= 1
@@ -68,7 +73,7 @@ def test_an_existing_run_folder_is_not_overwritten(quick_run: Path) -> None:
 def test_a_run_killed_mid_way_resumes_without_redoing_finished_stages(tmp_path: Path) -> None:
     """SIGKILL the quick profile (pass only) once its demonstrations are recorded and watched,
     then `--resume`: the recorded data set is not rewritten (same bytes, same mtime) and the
-    run completes."""
+    run completes; the run's evaluation worker died with it."""
     out = tmp_path / "killed"
     command = [
         sys.executable,
@@ -91,8 +96,14 @@ def test_a_run_killed_mid_way_resumes_without_redoing_finished_stages(tmp_path: 
         if ledger.exists() and "pass:discover" in ledger.read_text():
             break
         time.sleep(0.2)
+    children = Path(f"/proc/{process.pid}/task/{process.pid}/children").read_text().split()
     process.send_signal(signal.SIGKILL)
     process.wait()
+    assert len(children) == 1  # the second core's worker, by now training the second module
+    deadline = time.monotonic() + 3
+    while Path(f"/proc/{children[0]}").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not Path(f"/proc/{children[0]}").exists()
     assert "pass:discover" in ledger.read_text()
     assert "pass:hierarchy" not in ledger.read_text()
     demos = out / "demos" / "pass.npz"
