@@ -43,7 +43,7 @@ from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import GoalRegion
 from learner.discovery.goals import make_spec
 from learner.discovery.information import rotate, surrogate_shifts
-from learner.discovery.space_scores import SpaceScore, score_bins, score_goals
+from learner.discovery.space_scores import LocatedGoals, SpaceScore, score_bins, score_goals
 from learner.discovery.spec import ModuleSpec
 from learner.observe.suppression import ValueModule
 from learner.observe.watcher import EpisodeTrace, WatchConfig
@@ -229,6 +229,7 @@ class OnlineDiscovery:
         self._shifts: list[np.ndarray] = []
         self._remarkable: list[np.ndarray] = []
         self._rounds: list[_RoundState] = []
+        self._located = LocatedGoals()
 
     def __len__(self) -> int:
         return len(self._episodes)
@@ -254,7 +255,7 @@ class OnlineDiscovery:
             state = self._round(len(result.specs), key, previous)
             labels = np.concatenate(state.labels)
             surrogates = np.concatenate(state.surrogates, axis=1)
-            scores = score_goals(data, labels, surrogates, self.config.spread)
+            scores = score_goals(data, labels, surrogates, self.config.spread, self._located)
             name = f"LM{self.first_index + len(result.specs)}"
             chosen, spec = _first_valid(
                 scores,
@@ -275,6 +276,7 @@ class OnlineDiscovery:
             previous = state
         else:
             result.reason = f"at most {self.config.max_modules} new modules per behaviour"
+        self._located.decision_done()
         return result
 
     def _round(self, index: int, key: tuple, previous: _RoundState | None) -> _RoundState:

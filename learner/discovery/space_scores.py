@@ -23,7 +23,7 @@ partition. All spaces are scored together, with one matrix product or bincount p
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -49,33 +49,68 @@ class SpaceScore:
         return self.goal.recurrence
 
 
-def _arrival_goals(data: WatchedSamples, labels: np.ndarray):
+class LocatedGoals:
+    """The goals the last decision located, by space and arrival samples. A goal located from
+    the same arrivals is the same box, and after one more watched episode most spaces have the
+    same arrivals as before (their samples keep their indices as episodes are appended), so an
+    online decision reuses them; the recurrence is recounted over the episodes watched by then.
+    Only what the last decision used is kept."""
+
+    def __init__(self) -> None:
+        self._kept: dict[tuple[int, bytes], GoalRegion] = {}
+        self._used: dict[tuple[int, bytes], GoalRegion] = {}
+
+    def goal(self, data: WatchedSamples, s: int, at: np.ndarray) -> GoalRegion:
+        """Space `s`'s goal from its arrival samples `at` of `data`."""
+        key = (s, at.tobytes())
+        goal = self._used.get(key) or self._kept.get(key)
+        if goal is None:
+            goal = _located(data, s, at)
+        self._used[key] = goal
+        return replace(goal, recurrence=goal.episodes / data.n_episodes)
+
+    def decision_done(self) -> None:
+        """Keep what this decision used, for the next one."""
+        self._kept, self._used = self._used, {}
+
+
+def _located(data: WatchedSamples, s: int, at: np.ndarray) -> GoalRegion:
+    space = data.spaces.spaces[s]
+    cols = [feature_index(name) for name in space]
+    return locate(
+        space,
+        data.features[at][:, cols],
+        data.episode[at],
+        data.n_episodes,
+        data.noise[at][:, cols],
+    )
+
+
+def _arrival_goals(data: WatchedSamples, labels: np.ndarray, located: LocatedGoals | None = None):
     """(index, goal region) of every candidate space with a labelled arrival: the region most
-    of those arrivals share (`learner.discovery.goal_search.locate`)."""
+    of those arrivals share (`learner.discovery.goal_search.locate`; through `located` when
+    given)."""
     for s, space in enumerate(data.spaces.spaces):
         at = data.arrivals(space, labels)
         if at.size == 0:
             continue
-        cols = [feature_index(name) for name in space]
-        goal = locate(
-            space,
-            data.features[at][:, cols],
-            data.episode[at],
-            data.n_episodes,
-            data.noise[at][:, cols],
-        )
-        yield s, goal
+        yield s, _located(data, s, at) if located is None else located.goal(data, s, at)
 
 
 def score_goals(
-    data: WatchedSamples, labels: np.ndarray, surrogates: np.ndarray, spread: float
+    data: WatchedSamples,
+    labels: np.ndarray,
+    surrogates: np.ndarray,
+    spread: float,
+    located: LocatedGoals | None = None,
 ) -> list[SpaceScore]:
     """Every candidate space of `data` with a labelled arrival, best corrected information
-    first; `labels` (N,) and every row of `surrogates` (R, N) are bool over `data`'s samples."""
+    first; `labels` (N,) and every row of `surrogates` (R, N) are bool over `data`'s samples;
+    goals already `located` by an earlier decision are reused."""
     labels = labels & data.counted
     surrogates = surrogates & data.counted
     found, inside = [], []
-    for s, goal in _arrival_goals(data, labels):
+    for s, goal in _arrival_goals(data, labels, located):
         found.append((s, goal))
         inside.append(goal.contains(data.features))
     if not found:

@@ -13,8 +13,8 @@ media.
 5. **media**: GIFs of the new modules and of the integrated behaviour.
 
 Each stage writes its outputs atomically into the run folder (`learner.loop.storage`) and is
-recorded in its ledger, with its wall seconds, when done, so a resumed run skips it; module training also resumes
-mid-way from its checkpoint.
+recorded in its ledger, with its wall seconds, when done, so a resumed run skips it; module
+training also resumes mid-way from its checkpoint.
 """
 
 from __future__ import annotations

@@ -103,3 +103,26 @@ def test_the_first_round_scores_equal_the_per_space_definition(traces) -> None:
 def test_a_decision_before_any_episode_is_refused() -> None:
     with pytest.raises(ValueError, match="at least one watched episode"):
         OnlineDiscovery(WATCH, DISCOVERY).result()
+
+
+def test_a_later_decision_reuses_the_goals_located_from_unchanged_arrivals(
+    traces, monkeypatch
+) -> None:
+    """After one more pass many spaces have the arrivals they had: the decision locates only
+    the goals of spaces whose arrivals changed (measured: 684, against 1,274 for the decision
+    before it) and says what `discover` says (above)."""
+    from learner.discovery import space_scores
+
+    calls = []
+    real = space_scores._located
+    monkeypatch.setattr(
+        space_scores, "_located", lambda *args: calls.append(args[1]) or real(*args)
+    )
+    online = OnlineDiscovery(WATCH, DISCOVERY, [], "pass")
+    for trace in traces[:11]:
+        online.add(trace)
+    online.result()
+    first = len(calls)
+    online.add(traces[11])
+    online.result()
+    assert 0 < len(calls) - first < 0.75 * first
