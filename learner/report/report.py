@@ -158,6 +158,10 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
         lines += [f"Not integrated: {entry['not_integrated_because']}.", ""]
     success, returns = curves(folder, behavior, entry)
     lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
+    stages = entry.get("stage_seconds")
+    if stages:
+        walls = ", ".join(f"{stage} {seconds:.0f} s" for stage, seconds in stages.items())
+        lines += [f"Wall per stage: {walls}.", ""]
     fig = learning_curves(
         success,
         returns,

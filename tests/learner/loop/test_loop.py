@@ -51,6 +51,7 @@ def test_the_quick_profile_runs_every_stage_and_writes_the_run_folder(quick_run:
     assert {"PASS", "SHOOT"} <= set(index["modules"])
     report = (quick_run / "report.md").read_text()
     assert "Table I" in report and "| integrated pass (env success) |" in report
+    assert "Wall per stage: record" in report
     assert (quick_run / "report.html").exists()
     assert {p.name for p in (quick_run / "figures").glob("*.png")} >= {
         "sensors_pass.png",
