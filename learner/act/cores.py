@@ -100,6 +100,8 @@ def run_attempts(
 ) -> list:
     """The outcomes of attempts from seeds ``seed .. seed + episodes - 1`` (fewer when the
     evaluation gives up), half of them in the worker inside `two_cores()`."""
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"an evaluation needs at least one attempt, got episodes={episodes!r}")
     seeds = range(seed, seed + episodes)
     if _worker is None or episodes < 2 or not all(f.done() for f in _lent):
         return attempts(seeds, episodes, give_up_below)

@@ -8,6 +8,7 @@ import os
 from collections.abc import Sequence
 from functools import partial
 
+import pytest
 import torch
 
 from learner.act.cores import in_turn, run_attempts, two_cores
@@ -51,6 +52,11 @@ def test_the_second_half_runs_in_another_process_and_comes_back_in_seed_order() 
     assert {pid for _, pid in alone} == {os.getpid()}
     assert {pid for _, pid in shared[:5]} == {os.getpid()}
     assert len({pid for _, pid in shared[5:]} - {os.getpid()}) == 1
+
+
+def test_an_evaluation_without_attempts_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match="at least one attempt, got episodes=0"):
+        run_attempts(where_each_ran, 0, 0)
 
 
 def test_a_shared_evaluation_that_gives_up_keeps_the_verdict() -> None:
