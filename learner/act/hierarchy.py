@@ -27,6 +27,7 @@ from learner import seeds
 from learner.act.cores import run_attempts
 from learner.act.dqn import BestWeights, DQNLearner, confirmed_stop, out_of_reach
 from learner.act.modules import BehaviorModule
+from learner.act.option_set import LearnedBehavior, OptionSet
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.repertoire import Repertoire, RepertoireError
 from learner.discovery.spec import ModuleSpec
@@ -229,6 +230,7 @@ def save_hierarchy(
     info = {
         "kind": "hierarchy",
         "options": hierarchy.task.option_names,
+        "behaviors": [b.name for b in hierarchy.task.behaviors],
         "kick_powers": list(hierarchy.task.config.kick_powers),
         "state_size": hierarchy.task.state_size(),
         "hidden": list(hierarchy.task.config.hidden),
@@ -248,33 +250,64 @@ def load_hierarchy(
     env_config: SoccerConfig | None = None,
     render_mode: str | None = None,
 ) -> Hierarchy:
-    """Rebuild the stored hierarchy `name` over `modules` (the ones it was trained with)."""
-    from torchrl.modules import MLP
-
-    info = _hierarchy_info(repertoire, name)
-    result = repertoire.spec(name)
-    by_name = {m.name: m for m in modules}
-    names = [o for o in info["options"] if not o.startswith("kick@")]
-    missing = [n for n in names if n not in by_name]
-    if missing:
-        raise ValueError(f"hierarchy {name!r} needs modules {missing}, which are not given")
+    """Rebuild the stored hierarchy `name` over `modules` (the ones it was trained with) and
+    the behaviours it had as options (stored in `repertoire` beside it)."""
+    info, options, network = _stored(repertoire, name, modules)
     config = dataclasses.replace(
-        config, kick_powers=tuple(info["kick_powers"]), hidden=tuple(info["hidden"])
+        config, kick_powers=options.kick_powers, hidden=tuple(info["hidden"])
     )
     task = OptionsTask(
-        [by_name[n] for n in names],
-        result,
+        list(options.modules),
+        options.result,
         info["scenario"],
         config,
         env_config,
         render_mode,
         partners=info.get("partners", {}),
+        behaviors=options.behaviors,
     )
+    return Hierarchy(task, network)
+
+
+def load_behavior(
+    repertoire: Repertoire, name: str, modules: list[BehaviorModule]
+) -> LearnedBehavior:
+    """The stored hierarchy `name` as an option of a later behaviour."""
+    _, options, network = _stored(repertoire, name, modules)
+    return LearnedBehavior(name, network, options)
+
+
+def _stored(
+    repertoire: Repertoire, name: str, modules: list[BehaviorModule]
+) -> tuple[dict, OptionSet, torch.nn.Module]:
+    """The stored hierarchy `name`: its checked info, its options (behaviour options rebuilt
+    from `repertoire` in turn) and its network with the stored weights."""
+    from torchrl.modules import MLP
+
+    info = _hierarchy_info(repertoire, name)
+    behavior_names = info.get("behaviors", [])
+    by_name = {m.name: m for m in modules}
+    names = [o for o in info["options"] if not o.startswith("kick@") and o not in behavior_names]
+    missing = [n for n in names if n not in by_name]
+    if missing:
+        raise ValueError(f"hierarchy {name!r} needs modules {missing}, which are not given")
+    options = OptionSet(
+        tuple(by_name[n] for n in names),
+        tuple(load_behavior(repertoire, b, modules) for b in behavior_names),
+        repertoire.spec(name),
+        tuple(info["kick_powers"]),
+    )
+    if options.state_size() != info["state_size"] or len(options) != len(info["options"]):
+        raise RepertoireError(
+            f"{repertoire.folder(name) / 'network.json'} is damaged: its options "
+            f"{info['options']} make a state of {options.state_size()} values, not "
+            f"{info['state_size']}"
+        )
     network = MLP(
-        in_features=info["state_size"], out_features=task.n_options, num_cells=list(info["hidden"])
+        in_features=info["state_size"], out_features=len(options), num_cells=list(info["hidden"])
     )
     repertoire.load_weights(name, network)
-    return Hierarchy(task, network)
+    return info, options, network
 
 
 _INFO_FIELDS = {
@@ -297,6 +330,10 @@ def _hierarchy_info(repertoire: Repertoire, name: str) -> dict:
                 f"{path} is damaged: {field_name!r} should be a {kind.__name__}, "
                 f"got {info.get(field_name)!r}"
             )
+    if not isinstance(info.get("behaviors", []), list):
+        raise RepertoireError(
+            f"{path} is damaged: 'behaviors' should be a list, got {info['behaviors']!r}"
+        )
     if info["kind"] != "hierarchy":
         raise RepertoireError(
             f"{name!r} in {repertoire.root} is a {info['kind']!r}, not a hierarchy"

@@ -1,4 +1,4 @@
-"""The observer attempting a behaviour with its options: modules and kicks, over `soccer_v0`.
+"""The observer attempting a behaviour with its options: modules, behaviours and kicks.
 
 Each learned module is an option (Sutton, Precup & Singh 1999): it can start anywhere, follows
 its greedy policy, and terminates when its goal region is reached, after `option_time_limit`
@@ -9,17 +9,20 @@ rather than chased for the rest of the option's time). The kick is a primitive o
 `kick_powers`, available when the ball is within 0.3 m ahead: the robot lines up (stops moving
 sideways and creeps onto the ball: its kicker's own short approach), fires, and watches until
 the play ends (the environment's episode ends: ball received, in a goal or out) or `kick_wait`
-seconds pass, and the attempt then ends (a kick commits). An option that ran k decisions
-returns the discounted sum of its rewards (an SMDP step).
+seconds pass, and the attempt then ends (a kick commits). A behaviour learned before can
+be an option too (`learner.act.option_set.LearnedBehavior`: its own hierarchy's greedy policy
+over its own options, until its result holds). An option that ran k decisions returns the
+discounted sum of its rewards (an SMDP step).
 
 The other robots play the parts they played in the demonstrations (`partners`: the receiver
 receives); the observer takes the demonstrator's place.
 
 An option can only be chosen in its initiation set (`OptionsTask.available`): a module not
-already at its goal, a kick with the ball just ahead.
+already at its goal, a behaviour whose result does not hold yet, a kick with the ball just ahead.
 
-The state is what the observer knows of its own situation: every module's value (squashed by
-tanh) and goal flag, and the encoded variables of every module and of the result. The reward
+The state is what the observer knows of its own situation (`learner.act.option_set.OptionSet`):
+every module's value (squashed by tanh) and goal flag, every behaviour option's value and result
+flag, and the encoded variables of every module, behaviour result and of the result. The reward
 is the *observed result reproduced* (`learner.discovery.outcome`): +1 when the attempt's final
 state is in the result region in the observer's own view (the result was inferred from the
 demonstrations' final states), -`step_cost` per decision. The true scenario success of the
@@ -29,13 +32,14 @@ environment is recorded for evaluation only.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from learner.act.dqn import DQNConfig
 from learner.act.modules import BehaviorModule
-from learner.act.practice import encode, input_size
+from learner.act.option_set import LearnedBehavior, OptionSet
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
 from learner.discovery.spec import ModuleSpec
 from learner.observe.features import relational_features
@@ -88,6 +92,10 @@ class HierarchyConfig:
     """TD-error loss, as for modules (`learner.act.dqn.DQNConfig.loss_function`)."""
     grad_clip: float = 10.0
     """Maximum gradient norm per update, as for modules."""
+    behavior_options: float | None = 0.5
+    """A behaviour learned before is an option of a later one when that one's demonstrations
+    enter its result region in at least this share of them (`learner.observe.explained.
+    entered_share`; None: never): where it is a part of what they do."""
 
     def learner(self) -> DQNConfig:
         """The higher level's value learner: the modules' `DQNConfig` with these settings (its
@@ -124,6 +132,7 @@ class OptionsTask:
         env_config: SoccerConfig | None = None,
         render_mode: str | None = None,
         partners: dict[str, str] | None = None,
+        behaviors: Sequence[LearnedBehavior] = (),
     ):
         from demonstrators import make_policy
         from msl_env import soccer_v0
@@ -137,7 +146,8 @@ class OptionsTask:
         self.soccer = soccer_v0.parallel_env(
             scenario=scenario, config=env_config, render_mode=render_mode
         )
-        self.n_options = len(modules) + len(config.kick_powers)
+        self.options = OptionSet(tuple(modules), tuple(behaviors), result, config.kick_powers)
+        self.n_options = len(self.options)
         self.decision_dt = self.soccer.config.dt * DECISION_REPEAT
         self.frames: list[np.ndarray] = []
         self.render_mode = render_mode
@@ -147,18 +157,18 @@ class OptionsTask:
         """Pickled as what it is built from (a fresh world on the other side: the second core's
         evaluations, `learner.act.cores`)."""
         arguments = (self.modules, self.result, self.scenario, self.config, self.soccer.config)
-        return type(self), (*arguments, self.render_mode, self.partner_names)
+        return type(self), (*arguments, self.render_mode, self.partner_names, self.behaviors)
+
+    @property
+    def behaviors(self) -> tuple[LearnedBehavior, ...]:
+        return self.options.behaviors
 
     @property
     def option_names(self) -> list[str]:
-        return [m.name for m in self.modules] + [f"kick@{p:.2f}" for p in self.config.kick_powers]
+        return self.options.names
 
     def state_size(self) -> int:
-        return (
-            2 * len(self.modules)
-            + sum(input_size(m.spec) for m in self.modules)
-            + input_size(self.result)
-        )
+        return self.options.state_size()
 
     # ---------------------------------------------------------------------------------- state
     def _features(self) -> np.ndarray:
@@ -170,14 +180,7 @@ class OptionsTask:
         return self._own
 
     def state(self) -> np.ndarray:
-        f = self._features()
-        parts = []
-        for m in self.modules:
-            v = m.value(f[None])[0]
-            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.in_goal(f[None])[0])]
-        parts += [x for m in self.modules for x in encode(m.spec, f[None])[0]]
-        parts += list(encode(self.result, f[None])[0])
-        return np.asarray(parts, dtype=np.float32)
+        return self.options.state(self._features(), self._kick_available())
 
     # ---------------------------------------------------------------------------------- reset
     def reset(self, seed: int) -> np.ndarray:
@@ -234,65 +237,85 @@ class OptionsTask:
     # ----------------------------------------------------------------------------------- step
     def step(self, option: int) -> tuple[np.ndarray, float, bool, bool, int]:
         """Run `option` to its end: (state, discounted reward, terminated, truncated, decisions)."""
-        c = self.config
-        reward, discount, decisions, over = 0.0, 1.0, 0, False
-        if option < len(self.modules):
-            module = self.modules[option]
-            limit = round(c.option_time_limit / self.decision_dt)
-            held = module.spec.kept(self._features())
-            while decisions < limit and not over:
-                f = self._features()
-                if (
-                    module.in_goal(f[None])[0]
-                    or np.isnan(f[module.spec.columns]).any()
-                    or module.spec.lost(f, held)
-                ):
-                    break
-                act = primitive_action(module.act(f[None]), self.soccer.config.robot)
-                for _ in range(DECISION_REPEAT):
-                    over = over or self._control(act)
-                reward += discount * -c.step_cost
-                discount *= c.gamma
-                decisions += 1
-            if decisions == 0:  # nothing to do (already at the goal): stand still one decision
-                over = self._idle()
-                reward -= c.step_cost
-                decisions = 1
-        elif not self._kick_available():
-            over = self._idle()  # outside the kick's initiation set: a wasted decision
-            reward -= c.step_cost
-            decisions = 1
-        else:
-            over = self._line_up()
-            over = over or self._control(kick_action(c.kick_powers[option - len(self.modules)]))
-            kicked = self.kicked
-            over = over or self._control(primitive_action(0, self.soccer.config.robot))
-            reward += -c.step_cost
-            decisions = 1
-            if kicked:  # the ball is away: watch it until the play ends or `kick_wait` passes
-                still = primitive_action(0, self.soccer.config.robot)
-                waited = 0.0
-                while not over and waited < c.kick_wait:
-                    over = self._control(still)
-                    waited += self.soccer.config.dt
-                decisions, over = max(1, round(waited / self.decision_dt)), True
-        truncated = not over and self.elapsed >= c.episode_time_limit
+        reward, discount, decisions, over = self._run(*self.options.kind(option))
+        truncated = not over and self.elapsed >= self.config.episode_time_limit
         if over or truncated:  # the result is judged on the final state, as it was inferred
             self.reached = self._reached()
             if self.reached:
                 reward += discount * 1.0
         return self.state(), reward, over, truncated, decisions
 
+    def _run(self, kind: str, option) -> tuple[float, float, int, bool]:
+        """Run one option of `kind` ("module", "behavior" or "kick"): (discounted reward, the
+        discount after it, decisions, the episode is over)."""
+        if kind == "module":
+            return self._run_module(option)
+        if kind == "behavior":
+            return self._run_behavior(option)
+        return self._run_kick(option)
+
+    def _run_module(self, module: BehaviorModule) -> tuple[float, float, int, bool]:
+        c = self.config
+        reward, discount, decisions, over = 0.0, 1.0, 0, False
+        limit = round(c.option_time_limit / self.decision_dt)
+        held = module.spec.kept(self._features())
+        while decisions < limit and not over:
+            f = self._features()
+            if (
+                module.in_goal(f[None])[0]
+                or np.isnan(f[module.spec.columns]).any()
+                or module.spec.lost(f, held)
+            ):
+                break
+            act = primitive_action(module.act(f[None]), self.soccer.config.robot)
+            for _ in range(DECISION_REPEAT):
+                over = over or self._control(act)
+            reward += discount * -c.step_cost
+            discount *= c.gamma
+            decisions += 1
+        if decisions == 0:  # nothing to do (already at the goal): stand still one decision
+            return -c.step_cost, discount, 1, self._idle()
+        return reward, discount, decisions, over
+
+    def _run_behavior(self, behavior: LearnedBehavior) -> tuple[float, float, int, bool]:
+        """The behaviour's own greedy choices, each run to its end, until its result holds, the
+        episode ends (a kick commits) or the attempt's time is up."""
+        reward, discount, decisions, over = 0.0, 1.0, 0, False
+        while not over and self.elapsed < self.config.episode_time_limit:
+            f = self._features()
+            if behavior.in_goal(f):
+                break
+            choice = behavior.choose(f, self._kick_available())
+            r, d, k, over = self._run(*behavior.options.kind(choice))
+            reward, discount, decisions = reward + discount * r, discount * d, decisions + k
+        if decisions == 0:  # its result already holds: stand still one decision
+            return -self.config.step_cost, discount, 1, self._idle()
+        return reward, discount, decisions, over
+
+    def _run_kick(self, power: float) -> tuple[float, float, int, bool]:
+        c = self.config
+        if not self._kick_available():
+            return -c.step_cost, 1.0, 1, self._idle()  # outside its initiation set: wasted
+        over = self._line_up()
+        over = over or self._control(kick_action(power))
+        kicked = self.kicked
+        over = over or self._control(primitive_action(0, self.soccer.config.robot))
+        if not kicked:
+            return -c.step_cost, 1.0, 1, over
+        # the ball is away: watch it until the play ends or `kick_wait` passes; a kick commits
+        still = primitive_action(0, self.soccer.config.robot)
+        waited = 0.0
+        while not over and waited < c.kick_wait:
+            over = self._control(still)
+            waited += self.soccer.config.dt
+        return -c.step_cost, 1.0, max(1, round(waited / self.decision_dt)), True
+
     def available(self) -> np.ndarray:
-        """(n_options,) bool: the options whose initiation set holds the current state. A module
-        is available unless its goal already holds (it would terminate at once); a kick when the
-        ball is within 0.3 m ahead. At least one option is always available."""
-        f = self._features()[None]
-        mask = np.array(
-            [not bool(m.in_goal(f)[0]) for m in self.modules]
-            + [self._kick_available()] * len(self.config.kick_powers)
-        )
-        return mask if mask.any() else np.ones_like(mask)
+        """(n_options,) bool: the options whose initiation set holds the current state
+        (`learner.act.option_set.OptionSet.mask`): a module unless its goal already holds (it
+        would terminate at once), a behaviour unless its result holds, a kick when the ball is
+        within 0.3 m ahead. At least one option is always available."""
+        return self.options.mask(self._features(), self._kick_available())
 
     def _kick_available(self) -> bool:
         """The kick's initiation set: the ball seen within 0.3 m ahead (within 30 degrees)."""

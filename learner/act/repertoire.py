@@ -59,6 +59,10 @@ class Repertoire:
         """The learned behaviour modules only (a hierarchy's network kind is not ``mlp``)."""
         return [n for n in self.names() if self.network_info(n).get("kind") == "mlp"]
 
+    def behavior_names(self) -> list[str]:
+        """The integrated behaviours (hierarchies), in the order they were added."""
+        return [n for n in self.names() if self.network_info(n).get("kind") == "hierarchy"]
+
     def _index(self) -> dict[str, Any]:
         index = self.root / INDEX
         if not index.exists():

@@ -30,7 +30,7 @@ from tqdm import tqdm
 from demonstrators import DemonstrationSet, record
 from learner import seeds
 from learner.act.cores import in_turn
-from learner.act.hierarchy import Hierarchy, load_hierarchy, save_hierarchy
+from learner.act.hierarchy import Hierarchy, load_behavior, load_hierarchy, save_hierarchy
 from learner.act.modules import BehaviorModule, evaluate, load_module, load_modules, save_module
 from learner.act.options import OptionsTask
 from learner.act.primitives import DECISION_REPEAT
@@ -45,7 +45,7 @@ from learner.discovery.watching import discovery_summary, stable_since, watch
 from learner.loop.config import RunConfig
 from learner.loop.demos import given_demos
 from learner.loop.storage import RunFolder
-from learner.observe.explained import attention_share
+from learner.observe.explained import attention_share, entered_share
 from learner.observe.feature_noise import CameraNoise
 from learner.observe.watcher import EpisodeTrace
 from msl_env import SoccerConfig
@@ -105,7 +105,13 @@ class BehaviorStages:
         entry = {
             "discovery": {
                 k: disc.get(k)
-                for k in ("existing", "new", "stable_since_episode", "attention_share")
+                for k in (
+                    "existing",
+                    "new",
+                    "stable_since_episode",
+                    "attention_share",
+                    "behaviors_entered",
+                )
             },
             "result": None if disc["result"] is None else _result_names(disc["result"]),
             "modules": {},
@@ -120,7 +126,9 @@ class BehaviorStages:
         integrated = disc["result"] is not None and self.config.stop_after != "train"
         if integrated:
             self._once("hierarchy", lambda: self.integrate(dataset))
-            entry["hierarchy"] = self.folder.hierarchy(self.behavior)["evaluation"]
+            stored = self.folder.hierarchy(self.behavior)
+            entry["hierarchy"] = stored["evaluation"]
+            entry["behavior_options"] = stored.get("behaviors", [])
         elif disc["result"] is None:
             entry["not_integrated_because"] = NO_RESULT
         if self.config.media and self.config.stop_after is None:
@@ -194,6 +202,10 @@ class BehaviorStages:
             "segmentation": score_set(dataset, watched.traces, existing, config.watch),
             "score": discovery_score(specs, dataset, [_spec_of(m) for m in existing]),
             "attention_share": attention_share(watched.traces, existing, config.watch),
+            "behaviors_entered": {
+                name: entered_share(watched.traces, folder.repertoire.spec(name), config.watch)
+                for name in folder.repertoire.behavior_names()
+            },
         }
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
         self._save_traces(watched.traces, existing)
@@ -235,10 +247,14 @@ class BehaviorStages:
             folder.mark(f"{self.behavior}:train:{name}", seconds)
 
     def integrate(self, dataset: DemonstrationSet) -> None:
-        """Train the hierarchy over every learned module; the other robots play the parts they
-        played in the demonstrations."""
+        """Train the hierarchy over every learned module and the behaviours learned before whose
+        result the demonstrations entered often enough (`HierarchyConfig.behavior_options`);
+        the other robots play the parts they played in the demonstrations."""
         config, folder = self.config, self.folder
         modules = load_modules(folder.repertoire)
+        behaviors = [
+            load_behavior(folder.repertoire, name, modules) for name in self._behavior_options()
+        ]
         result = ModuleSpec.from_json(folder.result(self.behavior).read_text())
         partners = {
             a: p for a, p in dataset.metadata["policies"].items() if a not in ("passer", "observer")
@@ -250,6 +266,7 @@ class BehaviorStages:
             config.hierarchy,
             self.env_config,
             partners=partners,
+            behaviors=behaviors,
         )
         hierarchy = Hierarchy(task, seed=self.seed)
         with _bar(config.hierarchy.episodes, f"integrate {self.behavior}") as bar:
@@ -265,6 +282,7 @@ class BehaviorStages:
                 "stats": asdict(hierarchy.stats),
                 "evaluation": evaluation,
                 "options": info["options"],
+                "behaviors": info["behaviors"],
             },
             "hierarchy",
             f"{self.behavior}.json",
@@ -292,6 +310,16 @@ class BehaviorStages:
         save_gif(frames[::2], folder.media(self.behavior), fps=10)
 
     # ------------------------------------------------------------------------------ helpers
+    def _behavior_options(self) -> list[str]:
+        """The behaviours learned before that this one's hierarchy may run as options: those
+        whose result its demonstrations entered in `HierarchyConfig.behavior_options` of them."""
+        share = self.config.hierarchy.behavior_options
+        entered = self.folder.discovery(self.behavior).get("behaviors_entered") or {}
+        stored = self.folder.repertoire.behavior_names()
+        if share is None:
+            return []
+        return [name for name, s in entered.items() if s >= share and name in stored]
+
     def _save_traces(self, traces: list[EpisodeTrace], existing: list) -> None:
         """A_hat, A, remarkable samples, recognised kicks and entries into existing modules'
         goals of every watched episode, for the figures and the report's timeline."""

@@ -28,6 +28,15 @@ def explained_segments(trace: EpisodeTrace, modules: list, config: WatchConfig) 
     return out
 
 
+def entered_share(traces: list[EpisodeTrace], spec, config: WatchConfig) -> float:
+    """The share of `traces` in which the demonstrator entered the goal region of `spec` (a
+    module, or a behaviour's result) from outside (`EpisodeTrace.goal_entries`): a behaviour
+    learned before whose result these demonstrations reach is part of what they do."""
+    if not traces:
+        return 0.0
+    return float(np.mean([trace.goal_entries([spec], config).any() for trace in traces]))
+
+
 def attention_share(traces: list[EpisodeTrace], modules: list, config: WatchConfig) -> dict | None:
     """Over the explained segments of every trace: their samples, and the share of them with
     attention above `config.threshold` before and after suppression by `modules`; None when

@@ -138,6 +138,15 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
                 f"{share['after']:.1%} after.",
                 "",
             ]
+        entered = disc.get("behaviors_entered")
+        if entered:
+            shares = ", ".join(f"{name} {share:.0%}" for name, share in entered.items())
+            offered = entry.get("behavior_options")
+            lines += [
+                f"Behaviours learned before whose result these demonstrations entered: {shares};"
+                f" options of this hierarchy: {', '.join(offered) if offered else 'none'}.",
+                "",
+            ]
         if not disc["new"] and disc.get("nothing_new_because"):
             lines += [f"No new module: {disc['nothing_new_because']}.", ""]
         if seg:

@@ -1,13 +1,14 @@
 """The loop over the whole behaviour suite in one run (short profile: 12 demonstrations per
 behaviour, tiny budgets): every behaviour is watched with everything learned before it, only
-its new modules are trained, and it is integrated and reported."""
+its new modules are trained, and it is integrated (with the behaviours before it whose result
+its demonstrations entered as options) and reported."""
 
 from __future__ import annotations
 
 import json
 
 from learner.cli import main
-from learner.loop import RunConfig
+from learner.loop import RunConfig, RunFolder
 
 SUITE = ("pass", "shoot", "receive", "avoid", "mark", "clear")
 
@@ -19,7 +20,8 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert list(summary["behaviors"]) == list(SUITE)
     learned: list[str] = []
-    for behavior, entry in summary["behaviors"].items():
+    threshold = RunConfig().hierarchy.behavior_options
+    for index, (behavior, entry) in enumerate(summary["behaviors"].items()):
         found = entry["discovery"]
         assert found["existing"] == learned, behavior  # everything learned before it
         assert not set(found["new"]) & set(learned)  # nothing learned twice
@@ -29,6 +31,12 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
             assert share is None or 0 <= share["after"] <= share["before"] <= 1
         assert entry["hierarchy"]["episodes"] == RunConfig.quick().eval_trials, behavior
         assert entry["training_env_steps"] > 0
+        entered = found["behaviors_entered"]
+        assert list(entered) == [b.upper() for b in SUITE[:index]], behavior
+        offered = [name for name, s in entered.items() if s >= threshold]
+        assert entry["behavior_options"] == offered, behavior
+        options = RunFolder(out).hierarchy(behavior)["options"]
+        assert [o for o in options if o in entered] == offered, behavior
         learned += found["new"]
     report = (out / "report.md").read_text()
     assert all(f"## {behavior}" in report for behavior in SUITE)

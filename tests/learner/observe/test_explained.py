@@ -1,12 +1,13 @@
 """The attention that known modules explain: segments ending at their goal entries, and the
-share above threshold before and after suppression."""
+share above threshold before and after suppression; the share of demonstrations that enter a
+goal (a behaviour's result)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from learner.discovery.spec import ModuleSpec, VariableGoal
-from learner.observe.explained import attention_share, explained_segments
+from learner.observe.explained import attention_share, entered_share, explained_segments
 from learner.observe.features import FEATURES, feature_index
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
@@ -51,3 +52,12 @@ def test_no_known_module_or_no_entry_gives_none() -> None:
     far = np.full(50, 3.0)
     assert attention_share([_trace(far)], [], WATCH) is None
     assert attention_share([_trace(far)], [NEAR_BALL], WATCH) is None
+
+
+def test_the_entered_share_counts_demonstrations_that_come_into_the_goal_from_outside() -> None:
+    """Three demonstrations approach the ball, one stays away, one starts at it (inside from
+    its first sample: no entry, `EpisodeTrace.goal_entries`): 3 of 5."""
+    approach = np.concatenate([np.linspace(2.0, 0.0, 41), np.zeros(10)])
+    traces = [_trace(approach)] * 3 + [_trace(np.full(51, 3.0)), _trace(np.zeros(51))]
+    assert entered_share(traces, NEAR_BALL, WATCH) == 0.6
+    assert entered_share([], NEAR_BALL, WATCH) == 0.0
