@@ -205,6 +205,7 @@ class BehaviorStages:
             "behaviors_entered": {
                 name: entered_share(watched.traces, folder.repertoire.spec(name), config.watch)
                 for name in folder.repertoire.behavior_names()
+                if name != self.behavior.upper()  # a repertoire grown before may hold it
             },
         }
         folder.write_json(summary, "discovery", f"{self.behavior}.json")
