@@ -270,15 +270,16 @@ def load_hierarchy(
 
 
 def load_behavior(
-    repertoire: Repertoire, name: str, modules: list[BehaviorModule]
+    repertoire: Repertoire, name: str, modules: list[BehaviorModule], within: tuple[str, ...] = ()
 ) -> LearnedBehavior:
-    """The stored hierarchy `name` as an option of a later behaviour."""
-    _, options, network = _stored(repertoire, name, modules)
+    """The stored hierarchy `name` as an option of a later behaviour (`within`: the stored
+    hierarchies that have it as an option, outermost first)."""
+    _, options, network = _stored(repertoire, name, modules, within)
     return LearnedBehavior(name, network, options)
 
 
 def _stored(
-    repertoire: Repertoire, name: str, modules: list[BehaviorModule]
+    repertoire: Repertoire, name: str, modules: list[BehaviorModule], within: tuple[str, ...] = ()
 ) -> tuple[dict, OptionSet, torch.nn.Module]:
     """The stored hierarchy `name`: its checked info, its options (behaviour options rebuilt
     from `repertoire` in turn) and its network with the stored weights."""
@@ -286,6 +287,12 @@ def _stored(
 
     info = _hierarchy_info(repertoire, name)
     behavior_names = info.get("behaviors", [])
+    looped = [b for b in behavior_names if b in (*within, name)]
+    if looped:
+        raise RepertoireError(
+            f"{repertoire.folder(name) / 'network.json'} is damaged: {name!r} has {looped} as "
+            f"options, which have {name!r} as an option (a behaviour's options are earlier ones)"
+        )
     by_name = {m.name: m for m in modules}
     names = [o for o in info["options"] if not o.startswith("kick@") and o not in behavior_names]
     missing = [n for n in names if n not in by_name]
@@ -293,7 +300,7 @@ def _stored(
         raise ValueError(f"hierarchy {name!r} needs modules {missing}, which are not given")
     options = OptionSet(
         tuple(by_name[n] for n in names),
-        tuple(load_behavior(repertoire, b, modules) for b in behavior_names),
+        tuple(load_behavior(repertoire, b, modules, (*within, name)) for b in behavior_names),
         repertoire.spec(name),
         tuple(info["kick_powers"]),
     )

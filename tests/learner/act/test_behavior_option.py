@@ -139,6 +139,13 @@ def test_a_damaged_record_of_behaviour_options_is_named(stored) -> None:
     path.write_text(json.dumps({**info, "behaviors": []}))  # REACH then read as a module
     with pytest.raises(ValueError, match=r"needs modules \['REACH'\]"):
         load_hierarchy(repertoire, "SHOOT", list(task.modules), HierarchyConfig())
+    reach = repertoire.folder("REACH") / "network.json"  # REACH, an option of SHOOT, has SHOOT
+    reach_info = json.loads(reach.read_text())
+    reach.write_text(json.dumps({**reach_info, "behaviors": ["SHOOT"]}))
+    path.write_text(json.dumps(info))
+    with pytest.raises(RepertoireError, match=r"'REACH' has \['SHOOT'\] as options"):
+        load_hierarchy(repertoire, "SHOOT", list(task.modules), HierarchyConfig())
+    reach.write_text(json.dumps(reach_info))
     path.write_text(json.dumps({**info, "state_size": info["state_size"] + 1}))
     with pytest.raises(RepertoireError, match="damaged"):
         load_hierarchy(repertoire, "SHOOT", list(task.modules), HierarchyConfig())
