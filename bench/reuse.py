@@ -21,7 +21,8 @@ table per seed, the totals and their ratio (empty / growing), and the growing ru
 The runs are independent and go ``--jobs`` at a time, one core each (the longest, the growing
 runs, first); ``--keep DIR`` keeps the folders, and a re-run with the same ``--keep`` reads the
 runs that finished from their summaries instead of running them again. The issue's comparison
-over the suite of six (about 40 minutes of one core per seed)::
+over the suite of six (about 100 minutes of one core per seed; seed 9656 took 55 minutes on the
+two cores)::
 
     .venv/bin/python bench/reuse.py --behaviors pass,shoot,receive,avoid,mark,clear \\
         --seeds 9656,2121,1034 --keep /tmp/reuse-suite
