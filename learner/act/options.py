@@ -139,8 +139,6 @@ class OptionsTask:
 
         self.partner_names = dict(partners or {})
         self.partners = {a: make_policy(name, a) for a, name in self.partner_names.items()}
-        self.modules = modules
-        self.result = result
         self.scenario = scenario
         self.config = config
         self.soccer = soccer_v0.parallel_env(
@@ -158,6 +156,14 @@ class OptionsTask:
         evaluations, `learner.act.cores`)."""
         arguments = (self.modules, self.result, self.scenario, self.config, self.soccer.config)
         return type(self), (*arguments, self.render_mode, self.partner_names, self.behaviors)
+
+    @property
+    def modules(self) -> list[BehaviorModule]:
+        return list(self.options.modules)
+
+    @property
+    def result(self) -> ModuleSpec:
+        return self.options.result
 
     @property
     def behaviors(self) -> tuple[LearnedBehavior, ...]:

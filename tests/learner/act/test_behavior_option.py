@@ -18,16 +18,10 @@ from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire, RepertoireError
 from learner.discovery.spec import ModuleSpec, VariableGoal
+from tests.learner.act.option_specs import APPROACH
+from tests.learner.act.option_specs import RESULT as SHOT
 
-APPROACH = ModuleSpec(
-    "LM1",
-    (
-        VariableGoal("ball_distance", "reach", 0.04, 0.05, 1.0),
-        VariableGoal("ball_angle", "reach", 0.0, 0.17, 0.6),
-    ),
-)
 AT_BALL = ModuleSpec("REACH", (VariableGoal("ball_distance", "reach", 0.04, 0.08, 1.0),))
-SHOT = ModuleSpec("result", (VariableGoal("ball_goal_distance", "reach", 0.4, 0.4, 3.0),))
 KICKS = HierarchyConfig(kick_powers=(0.5, 1.0))
 
 

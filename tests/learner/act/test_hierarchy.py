@@ -19,16 +19,9 @@ from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
 from learner.discovery.spec import ModuleSpec, VariableGoal
+from tests.learner.act.option_specs import APPROACH, RESULT
 
-APPROACH = ModuleSpec(
-    "LM1",
-    (
-        VariableGoal("ball_distance", "reach", 0.04, 0.05, 1.0),
-        VariableGoal("ball_angle", "reach", 0.0, 0.17, 0.6),
-    ),
-)
 EVERYWHERE = ModuleSpec("LM9", (VariableGoal("ball_distance", "reach", 0.0, 100.0, 1.0),))
-RESULT = ModuleSpec("result", (VariableGoal("ball_goal_distance", "reach", 0.4, 0.4, 3.0),))
 
 
 def untrained(spec: ModuleSpec) -> BehaviorModule:
