@@ -18,9 +18,15 @@ import torch
 
 from learner.act.cores import run_attempts
 from learner.act.dqn import DQNConfig, out_of_reach
-from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size, potential
+from learner.act.practice import (
+    PracticeConfig,
+    PracticeEnv,
+    module_input_size,
+    module_inputs,
+    potential,
+)
 from learner.act.primitives import PRIMITIVE_NAMES
-from learner.act.repertoire import Repertoire
+from learner.act.repertoire import Repertoire, RepertoireError
 from learner.discovery.spec import ModuleSpec
 from msl_env import RobotConfig, SoccerConfig
 
@@ -49,7 +55,9 @@ def _mlp(spec: ModuleSpec, hidden: tuple[int, ...]) -> torch.nn.Module:
     from torchrl.modules import MLP
 
     return MLP(
-        in_features=input_size(spec), out_features=len(PRIMITIVE_NAMES), num_cells=list(hidden)
+        in_features=module_input_size(spec),
+        out_features=len(PRIMITIVE_NAMES),
+        num_cells=list(hidden),
     )
 
 
@@ -69,7 +77,7 @@ class BehaviorModule:
 
     def q_values(self, features: np.ndarray) -> np.ndarray:
         with torch.no_grad():
-            return self.network(torch.from_numpy(encode(self.spec, features))).numpy()
+            return self.network(torch.from_numpy(module_inputs(self.spec, features))).numpy()
 
     def unshaped_value(self, features: np.ndarray) -> np.ndarray:
         """(T,) max_a Q + phi: with potential-based shaping the learned Q(s) is the task's value
@@ -162,7 +170,7 @@ def save_module(
     info = {
         "kind": "mlp",
         "hidden": list(_hidden(module.network)),
-        "inputs": input_size(module.spec),
+        "inputs": module_input_size(module.spec),
     }
     stats = {**asdict(module.stats), "evaluation": evaluation or {}}
     repertoire.save(module.spec, module.network, info, stats)
@@ -172,6 +180,12 @@ def load_module(repertoire: Repertoire, name: str) -> BehaviorModule:
     """Rebuild module `name` from `repertoire` (weights loaded with ``weights_only=True``)."""
     spec = repertoire.spec(name)
     info = repertoire.network_info(name)
+    if info.get("inputs", module_input_size(spec)) != module_input_size(spec):
+        raise RepertoireError(
+            f"{repertoire.folder(name) / 'network.json'}: module {name!r} was stored with "
+            f"{info['inputs']} inputs, and this version gives it {module_input_size(spec)} (its "
+            "variables, then where the bodies they are about lie): retrain it"
+        )
     network = _mlp(spec, tuple(info.get("hidden", DQNConfig().hidden)))
     repertoire.load_weights(name, network)
     stats = repertoire.stats(name)

@@ -5,7 +5,9 @@ the module's variables mention it (otherwise it is absent too). Each decision ho
 primitive (`learner.act.primitives`) for two control steps. Observations are the module's variables
 computed from the observer's *own* camera (`learner.observe.features.own_features`), encoded for a
 network: an angle as the sine and cosine of its error from the goal centre (or of itself for
-``any``), a distance as its error over the variable's scale, clipped to +-5.
+``any``), a distance as its error over the variable's scale, clipped to +-5; then where the
+bodies those variables are about lie around the robot (`module_inputs`: a relation between two
+bodies says where the goal is, not which way to move from here).
 
 Rewards (nothing task-specific: everything derives from the spec):
 - +1 and the episode ends when the goal region is reached (every ``reach`` and ``keep``
@@ -118,6 +120,59 @@ def input_size(spec: ModuleSpec) -> int:
     return sum((2 if v.name in ANGULAR else 1) + (not v.arbitrary) for v in spec.variables)
 
 
+def _bodies() -> frozenset[str]:
+    """What the features are about (``ball``, ``receiver``, ``goal``, ``own_goal``): every
+    prefix with a bearing and a distance that is not a relation ``ball_<body>`` between two."""
+    stems = {n[: -len("_angle")] for n in FEATURES if n.endswith("_angle")}
+    stems = {s for s in stems if f"{s}_distance" in FEATURES}
+    return frozenset(s for s in stems if not (s.startswith("ball_") and s[5:] in stems))
+
+
+BODIES = _bodies()
+
+
+def context_columns(spec: ModuleSpec) -> tuple[int, ...]:
+    """Feature columns of the bearing and distance of every body the spec's variables are
+    about, where they are not variables of the spec: the angle between the ball and the own
+    goal says where the robot must get to, not which way to move from here, which depends on
+    where the ball lies around the robot (a module on that angle alone, given nothing else,
+    reached its goal from 21 of 100 starts)."""
+    own = {v.name for v in spec.variables}
+    names: list[str] = []
+    for v in spec.variables:
+        stem = v.name.rsplit("_", 1)[0]
+        about = [stem] if stem in BODIES else ["ball", stem[5:]] if stem[5:] in BODIES else []
+        for body in about:
+            names += [
+                n for n in (f"{body}_angle", f"{body}_distance") if n not in own and n not in names
+            ]
+    return tuple(FEATURES.index(n) for n in names)
+
+
+def module_inputs(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
+    """(T, module_input_size) a module policy's inputs: its variables (`encode`), then where
+    the bodies they are about lie (`context_columns`): a bearing as its sine and cosine, a
+    distance as log(1 + d), unseen as 0."""
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    context = []
+    for col in context_columns(spec):
+        x = f[:, col]
+        if FEATURES[col] in ANGULAR:
+            context += [np.sin(x), np.cos(x)]
+        else:
+            context.append(np.log1p(np.maximum(x, 0.0)))
+    if not context:
+        return encode(spec, f)
+    extra = np.nan_to_num(np.stack(context, axis=1), nan=0.0).astype(np.float32)
+    return np.concatenate([encode(spec, f), extra], axis=1)
+
+
+def module_input_size(spec: ModuleSpec) -> int:
+    return input_size(spec) + sum(
+        2 if FEATURES[col] in ANGULAR else 1 for col in context_columns(spec)
+    )
+
+
 class PracticeEnv(gymnasium.Env):
     """One module's practice ground (see the module docstring)."""
 
@@ -141,7 +196,9 @@ class PracticeEnv(gymnasium.Env):
         self.dt = self.soccer.config.dt * DECISION_REPEAT
         self.max_decisions = max(1, round(self.config.time_limit / self.dt))
         self.action_space = spaces.Discrete(len(PRIMITIVE_NAMES))
-        self.observation_space = spaces.Box(-5.0, 5.0, shape=(input_size(spec),), dtype=np.float32)
+        self.observation_space = spaces.Box(
+            -5.0, 5.0, shape=(module_input_size(spec),), dtype=np.float32
+        )
         self._starts = np.asarray(spec.provenance.get("starts", []), dtype=float).reshape(
             -1, len(FEATURES)
         )
@@ -231,7 +288,7 @@ class PracticeEnv(gymnasium.Env):
         self._unseen = 0
         self._kept = self.module_spec.kept(self._features)
         self._phi = self.potential(self._features)
-        return encode(self.module_spec, self._features)[0], {
+        return module_inputs(self.module_spec, self._features)[0], {
             "success": False,
             "observed_start": observed,
         }
@@ -272,7 +329,7 @@ class PracticeEnv(gymnasium.Env):
             reward -= 1.0
         truncated = not (success or failed) and self._decisions >= self.max_decisions
         return (
-            encode(self.module_spec, self._features)[0],
+            module_inputs(self.module_spec, self._features)[0],
             float(reward),
             success or failed,
             truncated,

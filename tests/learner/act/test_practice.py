@@ -12,7 +12,14 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from learner.act.practice import PracticeConfig, PracticeEnv, encode, input_size
+from learner.act.practice import (
+    PracticeConfig,
+    PracticeEnv,
+    context_columns,
+    encode,
+    module_input_size,
+    module_inputs,
+)
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES
@@ -99,7 +106,10 @@ def test_practice_env_passes_the_gymnasium_checker(with_receiver: bool) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)
-    assert env.observation_space.shape == (input_size(env.module_spec),) == (2 + 3 * with_receiver,)
+    # the ball's distance (2), its bearing (2), and with the relation to the receiver that
+    # angle (3) and the receiver's bearing and distance (3)
+    size = module_input_size(env.module_spec)
+    assert env.observation_space.shape == (size,) == (4 + 6 * with_receiver,)
     assert env.action_space.n == len(PRIMITIVE_NAMES) == 14
     env.close()
 
@@ -117,6 +127,27 @@ def test_encoding_of_angles_and_distances() -> None:
         rtol=1e-6,
     )
     np.testing.assert_allclose(x[1], [5.0, 0.0, 0.0, 1.0, 0.0])
+
+
+def test_a_module_also_sees_where_the_bodies_its_variables_are_about_lie() -> None:
+    """A module on the angle between ball and own goal alone gets the bearing and distance of
+    the ball and of the own goal as inputs too (sin, cos; log(1 + d)), unseen as 0; a module
+    whose variables already say where its bodies lie gets nothing more."""
+    spec = spec_of(VariableGoal("ball_own_goal_angle", "reach", math.pi, 0.1, 1.0))
+    names = [FEATURES[c] for c in context_columns(spec)]
+    assert names == ["ball_angle", "ball_distance", "own_goal_angle", "own_goal_distance"]
+    row = np.array(  # the own goal's distance unseen (NaN)
+        start_row(ball_own_goal_angle=3.0, ball_angle=0.5, ball_distance=1.5, own_goal_angle=-1.0)
+    )
+    x = module_inputs(spec, row)
+    assert x.shape == (1, module_input_size(spec)) == (1, 3 + 6)
+    np.testing.assert_allclose(x[0, :3], encode(spec, row)[0])
+    np.testing.assert_allclose(
+        x[0, 3:],
+        [math.sin(0.5), math.cos(0.5), math.log1p(1.5), math.sin(-1.0), math.cos(-1.0), 0.0],
+        rtol=1e-6,
+    )
+    np.testing.assert_array_equal(module_inputs(approach(), row), encode(approach(), row))
 
 
 # --- rewards ----------------------------------------------------------------------------------

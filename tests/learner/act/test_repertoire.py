@@ -155,9 +155,18 @@ def other_network(root: Path) -> Path:
     return path
 
 
+def older_inputs(root: Path) -> Path:
+    """A module stored by a version that gave it fewer inputs (before the bodies' bearings)."""
+    path = Repertoire(root).folder("LM1") / "network.json"
+    data = json.loads(path.read_text())
+    path.write_text(json.dumps({**data, "inputs": data["inputs"] - 1}))
+    return path
+
+
 @pytest.mark.parametrize(
     ("damage", "message"),
     [
+        (older_inputs, "was stored with .* inputs, and this version gives it"),
         (corrupt_weights, "does not hold this module's weights"),
         (other_network, "does not hold this module's weights"),
         (foreign_index, "is not a 'msl-repertoire' index"),
