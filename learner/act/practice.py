@@ -120,15 +120,29 @@ def input_size(spec: ModuleSpec) -> int:
     return sum((2 if v.name in ANGULAR else 1) + (not v.arbitrary) for v in spec.variables)
 
 
+_RELATION = "ball_"
+"""Prefix of a relation between the ball and another body (``ball_goal_angle``)."""
+
+
 def _bodies() -> frozenset[str]:
     """What the features are about (``ball``, ``receiver``, ``goal``, ``own_goal``): every
     prefix with a bearing and a distance that is not a relation ``ball_<body>`` between two."""
     stems = {n[: -len("_angle")] for n in FEATURES if n.endswith("_angle")}
     stems = {s for s in stems if f"{s}_distance" in FEATURES}
-    return frozenset(s for s in stems if not (s.startswith("ball_") and s[5:] in stems))
+    return frozenset(s for s in stems if s.removeprefix(_RELATION) not in stems - {s})
 
 
 BODIES = _bodies()
+
+
+def _about(name: str) -> list[str]:
+    """The bodies feature `name` is about: its own (``goal_angle``: the goal), both of a
+    relation (``ball_goal_angle``: the ball and the goal), none for anything else."""
+    stem = name.rsplit("_", 1)[0]
+    if stem in BODIES:
+        return [stem]
+    other = stem.removeprefix(_RELATION)
+    return ["ball", other] if other != stem and other in BODIES else []
 
 
 def context_columns(spec: ModuleSpec) -> tuple[int, ...]:
@@ -140,9 +154,7 @@ def context_columns(spec: ModuleSpec) -> tuple[int, ...]:
     own = {v.name for v in spec.variables}
     names: list[str] = []
     for v in spec.variables:
-        stem = v.name.rsplit("_", 1)[0]
-        about = [stem] if stem in BODIES else ["ball", stem[5:]] if stem[5:] in BODIES else []
-        for body in about:
+        for body in _about(v.name):
             names += [
                 n for n in (f"{body}_angle", f"{body}_distance") if n not in own and n not in names
             ]
