@@ -129,7 +129,9 @@ def _bodies() -> frozenset[str]:
     prefix with a bearing and a distance that is not a relation ``ball_<body>`` between two."""
     stems = {n[: -len("_angle")] for n in FEATURES if n.endswith("_angle")}
     stems = {s for s in stems if f"{s}_distance" in FEATURES}
-    return frozenset(s for s in stems if s.removeprefix(_RELATION) not in stems - {s})
+    return frozenset(
+        s for s in stems if not (s.startswith(_RELATION) and s.removeprefix(_RELATION) in stems)
+    )
 
 
 BODIES = _bodies()
