@@ -9,9 +9,10 @@ order: the outcomes are the ones a single process computes, attempt for attempt.
 
 An evaluation that gives up once its target is out of reach (`learner.act.dqn.out_of_reach`)
 lets each half give up on its own failures: a half gives up only when its failures alone exceed
-what the whole evaluation may lose, so the whole evaluation's rate is below the target too and
-every decision taken on ``rate >= target`` is the single process's; only the number of attempts
-such an evaluation ran differs.
+what the whole evaluation may lose, so each half runs at least the attempts a single process
+would have run in it, and the joined outcomes are cut where a single process would have given
+up: the same attempts, the same count (a choice among curve points pools its confirmation's
+attempts, `learner.act.dqn.estimated_rate`).
 
 Independent tasks (a behaviour's new modules, each trained from its own seed) run two at a
 time with `in_turn`: every second one in the worker, with the same result as here.
@@ -33,12 +34,14 @@ from typing import TypeVar
 
 import torch
 
+from learner.act.dqn import out_of_reach
+
 T = TypeVar("T")
 Attempts = Callable[[Sequence[int], int, "float | None"], list]
-"""``attempts(seeds, episodes, give_up_below)``: one outcome per seed it ran, in order; it stops
-once its own failures put `give_up_below` out of reach for an evaluation of `episodes`
-(`learner.act.dqn.out_of_reach` on its own counts). Picklable: a module-level function, or a
-`functools.partial` of one."""
+"""``attempts(seeds, episodes, give_up_below)``: one outcome per seed it ran, in order, each a
+tuple whose first item is the attempt's success; it stops once its own failures put
+`give_up_below` out of reach for an evaluation of `episodes` (`learner.act.dqn.out_of_reach` on
+its own counts). Picklable: a module-level function, or a `functools.partial` of one."""
 
 _PR_SET_PDEATHSIG = 1
 _worker: ProcessPoolExecutor | None = None
@@ -108,4 +111,15 @@ def run_attempts(
     half = (episodes + 1) // 2
     theirs: Future = _worker.submit(attempts, seeds[half:], episodes, give_up_below)
     mine = attempts(seeds[:half], episodes, give_up_below)
-    return mine + theirs.result()
+    return _as_one_process(mine + theirs.result(), episodes, give_up_below)
+
+
+def _as_one_process(outcomes: list, episodes: int, give_up_below: float | None) -> list:
+    """The first of the joined `outcomes` a single process would have run: up to where
+    `give_up_below` went out of reach for an evaluation of `episodes`."""
+    successes = 0
+    for k, outcome in enumerate(outcomes):
+        if out_of_reach(successes, k, episodes, give_up_below):
+            return outcomes[:k]
+        successes += int(outcome[0])
+    return outcomes

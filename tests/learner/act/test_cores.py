@@ -39,8 +39,8 @@ def every_third_fails(seeds: Sequence[int], episodes: int, give_up_below: float 
     for k, seed in enumerate(seeds):
         if out_of_reach(successes, k, episodes, give_up_below):
             break
-        outcomes.append(seed % 3 != 0)
-        successes += outcomes[-1]
+        outcomes.append((seed % 3 != 0, seed))
+        successes += outcomes[-1][0]
     return outcomes
 
 
@@ -59,19 +59,19 @@ def test_an_evaluation_without_attempts_is_refused_by_name() -> None:
         run_attempts(where_each_ran, 0, 0)
 
 
-def test_a_shared_evaluation_that_gives_up_keeps_the_verdict() -> None:
+def test_a_shared_evaluation_that_gives_up_runs_the_attempts_of_one_process() -> None:
     """A third of the attempts fail: 60 attempts at 0.9 may lose 6. Alone it stops at the
-    seventh failure (attempt 19); shared, each half stops at its own seventh (19 of 30 run), and
-    both rates are below the target, as the whole evaluation's (40/60) is."""
+    seventh failure (attempt 19); shared, each half runs to its own seventh (19 of 30), and the
+    joined outcomes are cut where one process stopped: the same 19 attempts."""
     alone = run_attempts(every_third_fails, 0, 60, give_up_below=0.9)
     with two_cores():
         shared = run_attempts(every_third_fails, 0, 60, give_up_below=0.9)
-    assert len(alone) == 19 and alone.count(False) == 7
-    assert len(shared) == 38 and shared.count(False) == 14
-    assert sum(alone) / len(alone) < 0.9 and sum(shared) / len(shared) < 0.9
+    assert [seed for _, seed in alone] == list(range(19))
+    assert [success for success, _ in alone].count(False) == 7
+    assert shared == alone
     with two_cores():
         assert run_attempts(every_third_fails, 0, 60, give_up_below=0.6) == [
-            s % 3 != 0 for s in range(60)
+            (s % 3 != 0, s) for s in range(60)
         ]  # within reach: every attempt runs, as alone
 
 
