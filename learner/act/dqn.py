@@ -72,8 +72,13 @@ class DQNConfig:
     `confirm_episodes` further greedy attempts on starts of their own reach it too (None:
     always spend the whole budget)."""
     confirm_episodes: int = 100
-    """Attempts of the confirmation that a curve point high enough to stop is no fluke (at
-    0.95, a module that succeeds 88 % of the time passes it with probability 0.01)."""
+    """Attempts of the confirmation that a curve point high enough to stop is no fluke."""
+    confirm_margin: float = 0.02
+    """The confirmation must reach `stop_at` plus this (at most 1): the curve point that
+    triggers it was picked for being high, and a module's floor is judged on another 100
+    attempts. With no margin, modules succeeding 90-92 % stopped (a 95/100 confirmation
+    happens with probability 0.06-0.18 at each try) and then scored 88-90; at 97/100 a 92 %
+    module passes with probability 0.05, a 97 % one with 0.65."""
 
     def __post_init__(self) -> None:
         if self.frames < self.frames_per_batch or self.frames_per_batch < 1:
@@ -84,6 +89,8 @@ class DQNConfig:
             raise ValueError(f"n_steps must be >= 1, got {self.n_steps}")
         if self.stop_at is not None and not 0 < self.stop_at <= 1:
             raise ValueError(f"stop_at must be in (0, 1] or None, got {self.stop_at}")
+        if not 0 <= self.confirm_margin < 1:
+            raise ValueError(f"confirm_margin must be in [0, 1), got {self.confirm_margin}")
 
 
 @dataclass
@@ -161,20 +168,27 @@ def replay_buffer(config: DQNConfig, gamma: float):
     )
 
 
-def confirmed_stop(point: dict, stop_at: float | None, confirm: Callable[[float], dict]) -> bool:
+def confirmed_stop(
+    point: dict,
+    stop_at: float | None,
+    confirm: Callable[[float], dict],
+    margin: float = 0.0,
+) -> bool:
     """Whether training may stop at the learning-curve `point` (an evaluation's
-    ``success_rate``): it reaches `stop_at`, and so does the further evaluation
-    ``confirm(stop_at)`` runs (only then) on its own, recorded in `point` as ``confirmed`` (its
-    rate over the ``confirm_attempts`` it ran: it may give up once `stop_at` is out of reach,
-    `out_of_reach`, which leaves the decision as the whole evaluation's). The point is not
-    pooled into it: among many curve points the one that reaches `stop_at` is picked for being
-    high, and pooling it let an 88 % module stop on a 29/30 point and a 48/50 confirmation."""
+    ``success_rate``): it reaches `stop_at`, and the further evaluation ``confirm(target)``
+    runs (only then) on its own reaches the target, `stop_at` + `margin` (at most 1),
+    recorded in `point` as ``confirmed`` (its rate over the ``confirm_attempts`` it ran: it
+    may give up once the target is out of reach, `out_of_reach`, which leaves the decision as
+    the whole evaluation's). The point is not pooled into it: among many curve points the one that
+    reaches `stop_at` is picked for being high, and pooling it let an 88 % module stop on a
+    29/30 point and a 48/50 confirmation."""
     if stop_at is None or point["success_rate"] < stop_at:
         return False
-    confirmation = confirm(stop_at)
+    target = round(min(1.0, stop_at + margin), 6)
+    confirmation = confirm(target)
     point["confirmed"] = confirmation["success_rate"]
     point["confirm_attempts"] = confirmation["episodes"]
-    return point["confirmed"] >= stop_at
+    return point["confirmed"] >= target
 
 
 def out_of_reach(successes: int, attempted: int, episodes: int, target: float | None) -> bool:
@@ -186,14 +200,30 @@ def out_of_reach(successes: int, attempted: int, episodes: int, target: float | 
     return target is not None and (successes + episodes - attempted) / episodes < target
 
 
+def estimated_rate(point: dict) -> float:
+    """A learning-curve point's success rate as the best weights are chosen by: its own
+    attempts pooled with its stop confirmation's, if one ran, under a uniform prior ((s + 1) /
+    (n + 2)). The point alone is picked for being high among many: a shot hierarchy kept a
+    19/20 point whose confirmation had failed at 45 of 56 over an 18/20 one confirmed at 83
+    of 94, and scored 76 of 100."""
+    attempts = point["episodes"] + point.get("confirm_attempts", 0)
+    successes = point["successes"] + round(
+        point.get("confirmed", 0.0) * point.get("confirm_attempts", 0)
+    )
+    return (successes + 1) / (attempts + 2)
+
+
 class BestWeights:
-    """The network weights of the best learning-curve point so far (ties go to the later)."""
+    """The network weights of the best learning-curve point so far by `estimated_rate` (ties go
+    to the later)."""
 
     def __init__(self, rate: float | None = None, weights: dict | None = None):
         self.rate, self.weights = rate, weights
 
-    def offer(self, rate: float, network: torch.nn.Module) -> None:
-        """Keep `network`'s weights if `rate` is at least the best so far."""
+    def offer(self, point: dict, network: torch.nn.Module) -> None:
+        """Keep `network`'s weights if the curve `point`'s `estimated_rate` is at least the best
+        so far."""
+        rate = estimated_rate(point)
         if self.rate is None or rate >= self.rate:
             self.rate, self.weights = rate, copy.deepcopy(network.state_dict())
 

@@ -7,8 +7,8 @@ buffer) over the SMDP: an option that ran k decisions returns the discounted sum
 and bootstraps with gamma^k (torchrl's TD(0) estimator reads ``steps_to_next_obs``), and the
 initiation sets are torchrl's action masks. As for modules, the weights kept are those of the
 best learning-curve evaluation (every `eval_every` attempts and after the last; each point on
-seeds of its own, ties to the later), or, when training stops early, the confirmed weights it
-stopped at. The network is initialised from the training seed, so a hierarchy does not depend on
+seeds of its own, pooled with its stop confirmation where one ran, ties to the later), or, when
+training stops early, the confirmed weights it stopped at. The network is initialised from the training seed, so a hierarchy does not depend on
 what ran before it in the process.
 """
 
@@ -119,11 +119,11 @@ class Hierarchy:
                 point = self.evaluate(c.eval_episodes, seed=seeds.HIERARCHY_CURVE + episode)
                 entry = {**point, "attempts": episode + 1, "env_steps": self.stats.env_steps}
                 self.stats.curve.append(entry)
-                best.offer(point["success_rate"], self.network)
                 confirm = partial(  # called with the target, `give_up_below`
                     self.evaluate, c.confirm_episodes, seeds.STOP_CONFIRMATION + episode
                 )
                 self.stats.stopped = confirmed_stop(entry, c.stop_at, confirm)
+                best.offer(entry, self.network)
             if on_episode is not None:
                 on_episode(episode)
             if self.stats.stopped:

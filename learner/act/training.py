@@ -8,10 +8,11 @@ a demonstration yields: only the spec differs.
 
 The weights kept are those of the best learning-curve evaluation (`eval_episodes` greedy
 attempts every `eval_every` frames and at the end, each point on starts of its own, so a start
-that no policy reaches in time cannot hold every point below a target; ties to the later;
-`learner.act.dqn.BestWeights`). With `DQNConfig.stop_at`, training ends as soon as a curve point
-reaches it and a confirmation on further starts agrees: the budget is a cap, not a target, and
-the weights kept are the confirmed ones it stopped at (not an earlier lucky point's).
+that no policy reaches in time cannot hold every point below a target; a point pooled with its
+stop confirmation where one ran, ties to the later; `learner.act.dqn.BestWeights`). With
+`DQNConfig.stop_at`, training ends as soon as a curve point reaches it and a confirmation on
+further starts reaches it plus `DQNConfig.confirm_margin`: the budget is a cap, not a target,
+and the weights kept are the confirmed ones it stopped at (not an earlier lucky point's).
 With `DQNConfig.n_steps` > 1 the replay buffer stores n-step transitions (torchrl's
 `MultiStepTransform`; the TD(0) estimator discounts by gamma to the power of the steps).
 
@@ -171,8 +172,7 @@ class _Practice:
         )
         entry = {"frames": self.stats.frames, **point}
         self.stats.curve.append(entry)
-        self.best.offer(point["success_rate"], self.network)
-        return confirmed_stop(
+        stop = confirmed_stop(
             entry,
             self.config.stop_at,
             lambda target: evaluate(
@@ -183,7 +183,10 @@ class _Practice:
                 self.env_config,
                 give_up_below=target,
             ),
+            self.config.confirm_margin,
         )
+        self.best.offer(entry, self.network)
+        return stop
 
     def finish(self) -> TrainingStats:
         self.stats.seconds = time.perf_counter() - self._started

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from learner import seeds
-from learner.act.dqn import DQNConfig, confirmed_stop, out_of_reach
+from learner.act.dqn import BestWeights, DQNConfig, confirmed_stop, estimated_rate, out_of_reach
 from learner.act.modules import BehaviorModule, _mlp, evaluate
 from learner.act.training import train_module
 from learner.discovery.spec import ModuleSpec, VariableGoal
@@ -32,7 +32,9 @@ def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path
     confirmation's own rate on the point), the weights kept are the ones it stopped at, and a
     resumed training from its checkpoint does not train on."""
     checkpoint = tmp_path / "LM1.pt"
-    config = DQNConfig(**{**BUDGET.__dict__, "stop_at": 0.3, "checkpoint_every": 10**6})
+    config = DQNConfig(
+        **{**BUDGET.__dict__, "stop_at": 0.3, "confirm_margin": 0.0, "checkpoint_every": 10**6}
+    )
     module = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
     stats = module.stats
     assert stats.stopped and stats.frames < config.frames
@@ -61,6 +63,8 @@ def test_n_step_returns_train_and_bad_budgets_are_refused() -> None:
         DQNConfig(n_steps=0)
     with pytest.raises(ValueError, match=r"stop_at must be in \(0, 1\] or None, got 1.5"):
         DQNConfig(stop_at=1.5)
+    with pytest.raises(ValueError, match=r"confirm_margin must be in \[0, 1\), got -0.1"):
+        DQNConfig(confirm_margin=-0.1)
 
 
 @pytest.mark.parametrize(
@@ -81,6 +85,23 @@ def test_the_confirmation_alone_must_reach_the_target(point, confirmation, stops
     assert confirmed_stop(entry, 0.95, confirm) is bool(stops)
     assert calls == ([] if stops is None else [0.95])
     assert entry.get("confirmed") == (None if stops is None else confirmation / 100)
+
+
+@pytest.mark.parametrize(("confirmation", "stops"), [(96, False), (97, True)])
+def test_a_confirmation_may_demand_more_than_the_point_that_triggers_it(
+    confirmation, stops
+) -> None:
+    """With a margin of 0.02 a 29/30 point (past `stop_at` 0.95) runs a confirmation with
+    the target 0.97: 96/100 does not stop, 97/100 does."""
+    calls = []
+
+    def confirm(target: float) -> dict:
+        calls.append(target)
+        return {"episodes": 100, "successes": confirmation, "success_rate": confirmation / 100}
+
+    entry = {"episodes": 30, "successes": 29, "success_rate": 29 / 30}
+    assert confirmed_stop(entry, 0.95, confirm, margin=0.02) is stops
+    assert calls == [0.97]
 
 
 @pytest.mark.parametrize(
@@ -107,3 +128,22 @@ def test_an_evaluation_that_gives_up_ran_its_first_attempts_unchanged() -> None:
     assert partial["success_rate"] < 0.95
     full = evaluate(module, partial["episodes"], seed=7)
     assert full["successes"] == partial["successes"]
+
+
+def test_the_best_weights_are_chosen_by_a_point_pooled_with_its_confirmation() -> None:
+    """A 19/20 point whose confirmation failed at 45 of 56 (pooled with a uniform prior, 65 /
+    78 = 0.83) loses to a later 18/20 confirmed at 83 of 94 (102 / 116 = 0.88); an unconfirmed
+    17/20 (18 / 22 = 0.82) beats neither; ties go to the later point."""
+    lucky = {"episodes": 20, "successes": 19, "confirmed": 45 / 56, "confirm_attempts": 56}
+    steady = {"episodes": 20, "successes": 18, "confirmed": 83 / 94, "confirm_attempts": 94}
+    plain = {"episodes": 20, "successes": 17}
+    assert estimated_rate(lucky) == pytest.approx(65 / 78)
+    assert estimated_rate(steady) == pytest.approx(102 / 116)
+    assert estimated_rate(plain) == pytest.approx(18 / 22)
+    networks = [torch.nn.Linear(1, 1) for _ in range(4)]
+    best = BestWeights()
+    for point, network in zip([lucky, steady, plain, dict(steady)], networks, strict=True):
+        best.offer(point, network)
+    kept = torch.nn.Linear(1, 1)
+    best.restore(kept)
+    assert torch.equal(kept.weight, networks[3].weight)
