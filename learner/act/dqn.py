@@ -78,7 +78,7 @@ class DQNConfig:
     triggers it was picked for being high, and a module's floor is judged on another 100
     attempts. With no margin, modules succeeding 90-92 % stopped (a 95/100 confirmation
     happens with probability 0.06-0.18 at each try) and then scored 88-90; at 97/100 a 92 %
-    module passes with probability 0.05, a 97 % one with 0.65."""
+    module passes with probability 0.04, a 97 % one with 0.65."""
 
     def __post_init__(self) -> None:
         if self.frames < self.frames_per_batch or self.frames_per_batch < 1:

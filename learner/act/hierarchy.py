@@ -8,8 +8,8 @@ and bootstraps with gamma^k (torchrl's TD(0) estimator reads ``steps_to_next_obs
 initiation sets are torchrl's action masks. As for modules, the weights kept are those of the
 best learning-curve evaluation (every `eval_every` attempts and after the last; each point on
 seeds of its own, pooled with its stop confirmation where one ran, ties to the later), or, when
-training stops early, the confirmed weights it stopped at. The network is initialised from the training seed, so a hierarchy does not depend on
-what ran before it in the process.
+training stops early, the confirmed weights it stopped at. The network is initialised from the
+training seed, so a hierarchy does not depend on what ran before it in the process.
 """
 
 from __future__ import annotations
