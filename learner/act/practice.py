@@ -35,6 +35,7 @@ observer is put relative to the ball and the receiver as the demonstrator was.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -153,12 +154,20 @@ def context_columns(spec: ModuleSpec) -> tuple[int, ...]:
     goal says where the robot must get to, not which way to move from here, which depends on
     where the ball lies around the robot (a module on that angle alone, given nothing else,
     reached its goal from 21 of 100 starts)."""
-    own = {v.name for v in spec.variables}
+    return _context_columns(tuple(v.name for v in spec.variables))
+
+
+@functools.lru_cache(maxsize=256)
+def _context_columns(variables: tuple[str, ...]) -> tuple[int, ...]:
+    """`context_columns` of a spec with these variable names, computed once per spec: the
+    practice env and the hierarchy ask for it at every decision."""
     names: list[str] = []
-    for v in spec.variables:
-        for body in _about(v.name):
+    for variable in variables:
+        for body in _about(variable):
             names += [
-                n for n in (f"{body}_angle", f"{body}_distance") if n not in own and n not in names
+                n
+                for n in (f"{body}_angle", f"{body}_distance")
+                if n not in variables and n not in names
             ]
     return tuple(FEATURES.index(n) for n in names)
 
