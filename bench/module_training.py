@@ -19,7 +19,8 @@ tests).
    (``Collector.rollout`` minus that: GymWrapper, tensordicts, the e-greedy policy), the replay
    buffer's ``extend``, the update path (``ReplayBuffer.sample``, ``DQNLoss.forward``,
    ``zero_grad``, ``Tensor.backward``, ``clip_grad_norm_``, ``Adam.step``, ``SoftUpdate.step``),
-   the learning-curve evaluations, and the rest (setup, best-weight copies, the value range).
+   the learning-curve points (with their stop confirmations), and the rest (setup,
+   best-weight copies, the value range).
    Gradient updates per second: over the whole run and over the update path alone.
 3. The approach module (Table I's LM1: ball distance and angle, found by
    `learner.report.table_one.matches`) from random starts only (``observed_share=0.0``) and
@@ -29,16 +30,21 @@ tests).
    for resolution (the evaluations use their own envs and no torch RNG, so training is
    unchanged) and stop once 90 % is reached.
 
-4. The learner's choices, on the pass turn (Table I's LM2, the slowest module) of the passes
-   recorded at each of ``--recordings`` (the seeds the defaults were tuned on: 3, 7, 11), training
-   seed 0: the previous defaults (TD(0), exploration annealed over 60 % of the budget, the
-   whole budget spent), 5-step returns with exploration over 25 % (the whole budget), and the
-   defaults (that, stopping at a confirmed 95 % curve point): env steps to the first 90 % curve
-   point, env steps spent, wall, greedy success over 100 seeded random starts.
+4. The learner's choices, on the turns of ``--turns`` (the pass turn, Table I's LM2, by default;
+   ``shoot`` adds the shot's turn LM3 of standalone shots, the slowest module since the
+   bearings) recorded at each of ``--recordings`` (the seeds the defaults were tuned on: 3, 7,
+   11), training seed 0, under `LEARNER_VARIANTS` (``--variants`` picks some by number): 1. the
+   first defaults (TD(0), exploration annealed over 60 % of the budget, the whole budget
+   spent), 2. 5-step returns with exploration over 25 % (the whole budget), 3. that, stopping
+   at a confirmed 95 % curve point (the defaults until exploration was shortened), 4. the
+   defaults (exploration over 10 %): env steps to the first 90 % curve point, env steps spent,
+   wall, greedy success over 100 seeded random starts.
 
 Run it (about 15 minutes on a shared 2-core machine; ``--quick``: a 35 s smoke run)::
 
     SDL_VIDEODRIVER=dummy .venv/bin/python bench/module_training.py [--recordings 3,7,11]
+    SDL_VIDEODRIVER=dummy .venv/bin/python bench/module_training.py --only-variants \
+        --turns pass,shoot --variants 3,4
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ from collections import defaultdict
 import numpy as np
 import torch
 
-import learner.act.modules
+import learner.act.training
 from demonstrators import record
 from learner.act import DQNConfig, evaluate, train_module
 from learner.act.practice import PracticeConfig, PracticeEnv
@@ -132,15 +138,18 @@ class Timers:
         self.wrap(torch.optim.Adam, "step", "optimiser")
         self.wrap(SoftUpdate, "step", "target")
 
-        def timed_evaluate(*args, **kwargs):  # train_module's learning-curve points
+        curve_point = learner.act.training._Practice._curve_point
+
+        @functools.wraps(curve_point)
+        def timed_curve_point(practice):  # a learning-curve point and its stop confirmation
             start = time.perf_counter()
-            out = evaluate(*args, **kwargs)
+            out = curve_point(practice)
             self.seconds["curve"] += time.perf_counter() - start
             self.curve_times.append(time.perf_counter())
-            self.curve_rates.append(out["success_rate"])
+            self.curve_rates.append(practice.stats.curve[-1]["success_rate"])
             return out
 
-        learner.act.modules.evaluate = timed_evaluate
+        learner.act.training._Practice._curve_point = timed_curve_point
 
 
 TIMERS = Timers()
@@ -157,17 +166,22 @@ def first_reach(curve: list[dict], target: float = TARGET) -> int | None:
 
 LEARNER_VARIANTS = {
     "TD(0), eps over 60 %, whole budget": {"n_steps": 1, "eps_fraction": 0.6, "stop_at": None},
-    "5-step, eps over 25 %, whole budget": {"stop_at": None},
-    "default: and stop at 95 %": {},
+    "5-step, eps over 25 %, whole budget": {"eps_fraction": 0.25, "stop_at": None},
+    "5-step, eps over 25 %, stop at 95 %": {"eps_fraction": 0.25},
+    "default: eps over 10 %, stop at 95 %": {},
 }
-"""Part 4: `DQNConfig` overrides against the defaults (5-step, eps over 25 %, stop at 95 %)."""
+"""Part 4: `DQNConfig` overrides against the defaults (5-step, eps over 10 %, stop at 95 %)."""
+
+TURNS = {"pass": "LM2", "shoot": "LM3"}
+"""Part 4's turns: of each behaviour (standalone, empty repertoire), the paper's module."""
 
 
-def pass_specs(episodes: int, seed: int = 0) -> list[ModuleSpec]:
-    data = record("pass", episodes, seed=seed)
+def behaviour_specs(behavior: str, episodes: int, seed: int = 0) -> list[ModuleSpec]:
+    data = record(behavior, episodes, seed=seed)
     traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
     config = RunConfig()
-    specs = discover(traces, config.watch, DiscoveryConfig(variables=CANDIDATES), [], "pass").specs
+    variables = DiscoveryConfig(variables=CANDIDATES)
+    specs = discover(traces, config.watch, variables, [], behavior).specs
     return with_observed_starts(traces, specs, config.watch)
 
 
@@ -220,24 +234,32 @@ def steps_to_target(spec: ModuleSpec, seed: int, dqn: DQNConfig, share: float) -
     return None if k is None else module.stats.curve[k]["frames"] * DECISION_REPEAT
 
 
-def learner_variants(dqn: DQNConfig, recordings: list[int], trials: int) -> None:
-    """Part 4: the pass turn of each recording under each of `LEARNER_VARIANTS`."""
-    print("\nthe pass turn (paper LM2) under the learner's variants, training seed 0")
-    columns = ("steps to 90%", "steps", "wall", "final")
-    print(f"{'recording':>9} {'variant':<38} " + " ".join(f"{c:>12}" for c in columns))
-    for recording in recordings:
-        turn = next((s for s in pass_specs(41, recording) if matches(s, "LM2")), None)
-        if turn is None:
-            print(f"{recording:>9} no discovered spec matches Table I's LM2")
-            continue
-        for label, overrides in LEARNER_VARIANTS.items():
-            run = full_run(turn, 0, dataclasses.replace(dqn, **overrides), trials)
-            final = f"{run['final']['successes']}/{run['final']['episodes']}"
-            wall = f"{run['wall']:.0f} s"
-            print(
-                f"{recording:>9} {label:<38} {fmt_steps(run['steps90']):>12} "
-                f"{run['steps']:>12,} {wall:>12} {final:>12}"
-            )
+def learner_variants(
+    dqn: DQNConfig, recordings: list[int], trials: int, behaviors: list[str], labels: list[str]
+) -> None:
+    """Part 4: each behaviour's turn, of each recording, under the `LEARNER_VARIANTS` named by
+    `labels`."""
+    for behavior in behaviors:
+        paper = TURNS[behavior]
+        print(f"\nthe {behavior} turn (paper {paper}) under the learner's variants, seed 0")
+        columns = ("steps to 90%", "steps", "wall", "final")
+        print(f"{'recording':>9} {'variant':<38} " + " ".join(f"{c:>12}" for c in columns))
+        for recording in recordings:
+            specs = behaviour_specs(behavior, 41, recording)
+            turn = next((s for s in specs if matches(s, paper)), None)
+            if turn is None:
+                print(f"{recording:>9} no discovered spec matches Table I's {paper}")
+                continue
+            for label in labels:
+                overrides = LEARNER_VARIANTS[label]
+                run = full_run(turn, 0, dataclasses.replace(dqn, **overrides), trials)
+                final = f"{run['final']['successes']}/{run['final']['episodes']}"
+                wall = f"{run['wall']:.0f} s"
+                print(
+                    f"{recording:>9} {label:<38} {fmt_steps(run['steps90']):>12} "
+                    f"{run['steps']:>12,} {wall:>12} {final:>12}",
+                    flush=True,
+                )
 
 
 def fmt_steps(steps: float | None) -> str:
@@ -249,6 +271,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="training seeds of part 3")
     parser.add_argument("--trials", type=int, default=100, help="final greedy evaluations")
     parser.add_argument("--recordings", default="3,7,11", help="recording seeds of part 4")
+    parser.add_argument("--turns", default="pass", help="part 4's behaviours: pass, shoot")
+    parser.add_argument("--only-variants", action="store_true", help="part 4 alone")
+    parser.add_argument("--variants", help="part 4's variants by number (1-based), e.g. 3,4")
     parser.add_argument("--quick", action="store_true", help="tiny budgets: a smoke run")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -262,7 +287,27 @@ def main() -> None:
     fine = dataclasses.replace(dqn, eval_every=min(512, dqn.eval_every // 2))
     TIMERS.install()  # imports torchrl, whose logger is set up on import
     logging.getLogger("torchrl").setLevel(logging.WARNING)
-    specs = pass_specs(41)
+    recordings = [int(r) for r in args.recordings.split(",")]
+    turns = args.turns.split(",")
+    unknown = sorted(set(turns) - set(TURNS))
+    if unknown:
+        parser.error(f"--turns: unknown behaviour(s) {unknown}; known: {sorted(TURNS)}")
+    if not args.only_variants:
+        measure_pass_modules(dqn, fine, args.seeds, args.trials)
+    labels = list(LEARNER_VARIANTS)
+    try:
+        chosen = [labels[int(k) - 1] for k in args.variants.split(",")] if args.variants else labels
+    except (ValueError, IndexError):
+        parser.error(f"--variants: numbers 1-{len(labels)} expected, got {args.variants!r}")
+    learner_variants(dqn, recordings, args.trials, turns, chosen)
+
+    print(f"\ntotal {time.perf_counter() - began:.0f} s")
+    print("command: " + shlex.join([sys.executable, *sys.argv]))
+
+
+def measure_pass_modules(dqn: DQNConfig, fine: DQNConfig, seeds: int, trials: int) -> None:
+    """Parts 1-3: every pass module's cost and time shares; the approach's observed starts."""
+    specs = behaviour_specs("pass", 41)
 
     print(
         f"pass modules: 41 demonstrations, seed 0; {dqn.frames:,} decisions "
@@ -271,7 +316,7 @@ def main() -> None:
     )
     runs = []
     for k, spec in enumerate(specs):
-        runs.append(full_run(spec, k, dqn, args.trials))
+        runs.append(full_run(spec, k, dqn, trials))
     header = (
         f"{'module':<6} {'paper':<5} {'variables':<59} {'seed':>4} {'steps to 90%':>12} "
         f"{'wall 90%':>8} {'final':>7} {'steps':>7} {'wall':>7}"
@@ -307,7 +352,8 @@ def main() -> None:
         )
     print(
         "env = PracticeEnv.step/reset in the collector; collector = rest of Collector.rollout; "
-        "updates = sample+loss+backward+clip+Adam+target; curve = learning-curve evaluations"
+        "updates = sample+loss+backward+clip+Adam+target; "
+        "curve = learning-curve points and their stop confirmations"
     )
 
     approach = next((s for s in specs if matches(s, "LM1")), None)
@@ -322,7 +368,7 @@ def main() -> None:
         )
         print(f"{'seed':>5} {'random only':>12} {'observed 0.5':>12}")
         results: dict[float, list[int | None]] = {0.0: [], 0.5: []}
-        for seed in range(args.seeds):
+        for seed in range(seeds):
             for share in results:
                 results[share].append(steps_to_target(approach, seed, fine, share))
             print(f"{seed:>4} {fmt_steps(results[0.0][-1]):>12} {fmt_steps(results[0.5][-1]):>12}")
@@ -336,10 +382,6 @@ def main() -> None:
             print("* over the seeds that reached 90 % within the budget only")
         if means[0.0] is not None and means[0.5] is not None:
             print(f"ratio random only / observed = {means[0.0] / means[0.5]:.2f}")
-    learner_variants(dqn, [int(r) for r in args.recordings.split(",")], args.trials)
-
-    print(f"\ntotal {time.perf_counter() - began:.0f} s")
-    print("command: " + shlex.join([sys.executable, *sys.argv]))
 
 
 if __name__ == "__main__":

@@ -47,9 +47,10 @@ class DQNConfig:
     """Initial exploration rate."""
     eps_end: float = 0.05
     """Final exploration rate."""
-    eps_fraction: float = 0.25
+    eps_fraction: float = 0.1
     """Share of the budget over which exploration anneals linearly (0.6 took twice the env
-    steps to 90 % on the pass turns, docs/method.md section 7)."""
+    steps to 90 % on the pass turns as 0.25, and 0.25 twice the shot turn's as 0.1:
+    docs/method.md section 7)."""
     tau: float = 0.01
     """Soft target-network update rate per gradient step."""
     loss_function: str = "smooth_l1"
