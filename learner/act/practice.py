@@ -46,7 +46,7 @@ from gymnasium import spaces
 
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
 from learner.discovery.spec import ModuleSpec
-from learner.observe.features import ANGULAR, FEATURES, relational_features
+from learner.observe.features import ANGULAR, BODIES, FEATURES, RELATION, relational_features
 from msl_env import RobotConfig, SoccerConfig
 
 _FIELD_X, _FIELD_Y = 7.0, 4.5  # where practice balls are placed (inside the 18 x 12 m lines)
@@ -121,30 +121,13 @@ def input_size(spec: ModuleSpec) -> int:
     return sum((2 if v.name in ANGULAR else 1) + (not v.arbitrary) for v in spec.variables)
 
 
-_RELATION = "ball_"
-"""Prefix of a relation between the ball and another body (``ball_goal_angle``)."""
-
-
-def _bodies() -> frozenset[str]:
-    """What the features are about (``ball``, ``receiver``, ``goal``, ``own_goal``): every
-    prefix with a bearing and a distance that is not a relation ``ball_<body>`` between two."""
-    stems = {n[: -len("_angle")] for n in FEATURES if n.endswith("_angle")}
-    stems = {s for s in stems if f"{s}_distance" in FEATURES}
-    return frozenset(
-        s for s in stems if not (s.startswith(_RELATION) and s.removeprefix(_RELATION) in stems)
-    )
-
-
-BODIES = _bodies()
-
-
 def _about(name: str) -> list[str]:
     """The bodies feature `name` is about: its own (``goal_angle``: the goal), both of a
     relation (``ball_goal_angle``: the ball and the goal), none for anything else."""
     stem = name.rsplit("_", 1)[0]
     if stem in BODIES:
         return [stem]
-    other = stem.removeprefix(_RELATION)
+    other = stem.removeprefix(RELATION)
     return ["ball", other] if other != stem and other in BODIES else []
 
 

@@ -12,7 +12,9 @@ samples that arrived in that region:
   demonstrations (at least half of those that arrived seen there) end the segment at one value
   of it, up to the observer's noise (`DiscoveryConfig.keep_noise`), and its goal is narrow next
   to the variable's own range over everything watched (`DiscoveryConfig.keep_range`): a value
-  held at a precision that tells the goal apart, not a metres-wide "keep".
+  held at a precision that tells the goal apart, not a metres-wide "keep". A body's direction
+  that the goal implies (it fixes the ball ahead and the angle from the ball to that body) joins
+  on the second test alone: its spread is the other two's, not the observer's noise.
 - **Scale** of each variable: its interquartile range while watching (inputs and proxy value).
 """
 
@@ -25,7 +27,7 @@ from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import GoalRegion, centre_of, difference, resolution
 from learner.discovery.space_scores import SpaceScore
 from learner.discovery.spec import ModuleSpec, VariableGoal
-from learner.observe.features import feature_index
+from learner.observe.features import BODIES, RELATION, feature_index
 from learner.observe.watcher import WatchConfig
 
 
@@ -45,14 +47,19 @@ def make_spec(
     region = chosen.goal
     reached = remarkable & data.reached(chosen.space)
     at_goal = reached & region.contains(data.features)
-    variables = []
+    goals = {}
     for variable in config.variables:
         goal = _variable_goal(variable, region, data, reached, at_goal, config)
         if goal is not None:
-            variables.append(goal)
+            goals[variable] = goal
+    for variable in _implied_directions(goals, config):
+        if _seen_at_goal(feature_index(variable), data, at_goal, config) and _narrow(
+            variable, data, at_goal, config
+        ):
+            goals[variable] = _joined_goal(variable, data, at_goal, config)
     return ModuleSpec(
         name=name,
-        variables=tuple(variables),
+        variables=tuple(goals[v] for v in config.variables if v in goals),
         behavior=behavior,
         information=round(chosen.corrected, 6),
         recurrence=round(chosen.recurrence, 4),
@@ -79,24 +86,59 @@ def _variable_goal(
 ) -> VariableGoal | None:
     """The goal of one candidate variable, or None when it does not belong to the module."""
     col = feature_index(name)
-    values = data.features[:, col]
-    if name in region.space:
-        role = _role_in_space(name, region, data, reached, at_goal, config)
-    elif (
-        _seen_at_goal(col, data, at_goal, config)
-        and _consistent(name, data, at_goal, config)
-        and _narrow(name, data, at_goal, config)
-    ):
-        role = "reach" if _moved(col, data, at_goal, config) else "keep"
-    else:
-        return None
-    scale = value_scale(values)
+    if name not in region.space:
+        joins = (
+            _seen_at_goal(col, data, at_goal, config)
+            and _consistent(name, data, at_goal, config)
+            and _narrow(name, data, at_goal, config)
+        )
+        return _joined_goal(name, data, at_goal, config) if joins else None
+    role = _role_in_space(name, region, data, reached, at_goal, config)
     if role == "any":
-        return VariableGoal(name, "any", None, None, scale)
-    noise = data.noise[at_goal, col]
+        return VariableGoal(name, "any", None, None, value_scale(data.features[:, col]))
+    return _fitted_goal(name, role, data, at_goal, config)
+
+
+def _joined_goal(
+    name: str, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig
+) -> VariableGoal:
+    """The goal of a variable from outside the space: ``reach`` when the demonstrations moved
+    it on the way in, ``keep`` when they held it."""
+    role = "reach" if _moved(feature_index(name), data, at_goal, config) else "keep"
+    return _fitted_goal(name, role, data, at_goal, config)
+
+
+def _fitted_goal(
+    name: str, role: str, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig
+) -> VariableGoal:
+    """Centre and (capped) tolerance of the goal samples' values, scale from all watched."""
+    values = data.features[:, feature_index(name)]
+    noise = data.noise[at_goal, feature_index(name)]
     return goal_region(
-        name, role, values[at_goal], scale, config.tolerance_quantile, capped=True, noise=noise
+        name,
+        role,
+        values[at_goal],
+        value_scale(values),
+        config.tolerance_quantile,
+        capped=True,
+        noise=noise,
     )
+
+
+def _implied_directions(goals: dict[str, VariableGoal], config: DiscoveryConfig) -> list[str]:
+    """The bodies' directions a goal implies but leaves out: ``X_angle`` is ``ball_angle`` +
+    ``ball_X_angle``, so a goal that fixes both fixes it too, but only within the sum of their
+    tolerances (their box's corners included, where the demonstrations did not end). Where
+    ``X_angle`` is a candidate outside the goal, it is implied: a kick at the ball ahead is
+    aimed by the robot's heading."""
+    fixed = {name for name, goal in goals.items() if not goal.arbitrary}
+    return [
+        f"{body}_angle"
+        for body in sorted(BODIES - {"ball"})
+        if f"{body}_angle" in config.variables
+        and f"{body}_angle" not in goals
+        and {"ball_angle", f"{RELATION}{body}_angle"} <= fixed
+    ]
 
 
 def _role_in_space(

@@ -71,6 +71,24 @@ KIND["ball_speed"] = "speed"
 """Physical kind of each feature (angle in rad, distance in m, speed in m/s)."""
 
 
+RELATION = "ball_"
+"""Prefix of a relation between the ball and another body (``ball_goal_angle``)."""
+
+
+def _bodies() -> frozenset[str]:
+    """What the features are about (``ball``, ``receiver``, ``goal``, ``own_goal``): every
+    prefix with a bearing and a distance that is not a relation ``ball_<body>`` between two."""
+    stems = {n[: -len("_angle")] for n in FEATURES if n.endswith("_angle")}
+    stems = {s for s in stems if f"{s}_distance" in FEATURES}
+    return frozenset(
+        s for s in stems if not (s.startswith(RELATION) and s.removeprefix(RELATION) in stems)
+    )
+
+
+BODIES = _bodies()
+"""The bodies the features are about."""
+
+
 def feature_index(name: str) -> int:
     try:
         return FEATURES.index(name)

@@ -1,0 +1,65 @@
+"""A chosen space's goal: a body's direction that the goal implies joins it."""
+
+from __future__ import annotations
+
+import pytest
+
+from demonstrators import record
+from learner.discovery import DiscoveryConfig, discover
+from learner.discovery.goals import _implied_directions
+from learner.discovery.spec import VariableGoal
+from learner.loop import RunConfig
+from learner.observe import CameraNoise, WatchConfig, watch_set
+from learner.report.table_one import matches
+
+CONFIG = DiscoveryConfig()
+
+
+def _goal(name: str, role: str = "reach") -> VariableGoal:
+    if role == "any":
+        return VariableGoal(name, "any", None, None, 1.0)
+    return VariableGoal(name, role, 0.0, 0.1, 1.0)
+
+
+def _goals(*goals: VariableGoal) -> dict[str, VariableGoal]:
+    return {g.name: g for g in goals}
+
+
+def test_the_ball_ahead_and_the_angle_from_it_to_a_body_imply_the_body_direction() -> None:
+    goals = _goals(_goal("ball_distance", "keep"), _goal("ball_angle"), _goal("ball_goal_angle"))
+    assert _implied_directions(goals, CONFIG) == ["goal_angle"]
+    two = {**goals, **_goals(_goal("ball_own_goal_angle", "keep"))}
+    assert _implied_directions(two, CONFIG) == ["goal_angle", "own_goal_angle"]
+
+
+@pytest.mark.parametrize(
+    "goals",
+    [
+        _goals(_goal("ball_angle"), _goal("ball_goal_angle"), _goal("goal_angle")),  # has it
+        _goals(_goal("ball_angle"), _goal("ball_goal_angle"), _goal("goal_angle", "any")),
+        _goals(_goal("ball_angle", "any"), _goal("ball_goal_angle")),  # the ball anywhere
+        _goals(_goal("ball_angle"), _goal("ball_goal_angle", "any")),
+        _goals(_goal("ball_angle"), _goal("goal_angle")),  # the other pair: nothing implied
+    ],
+)
+def test_nothing_is_implied_without_both_angles_fixed_or_with_the_direction_in(goals) -> None:
+    assert _implied_directions(goals, CONFIG) == []
+
+
+def test_a_direction_that_is_not_a_candidate_is_not_implied() -> None:
+    goals = _goals(_goal("ball_angle"), _goal("ball_goal_angle"))
+    config = DiscoveryConfig(variables=("ball_distance", "ball_angle", "ball_goal_angle"))
+    assert _implied_directions(goals, config) == []
+
+
+@pytest.mark.parametrize("seed", [1, 8])
+def test_the_shots_turn_faces_the_goal_where_the_demonstrators_did(seed: int) -> None:
+    """Recording seeds whose turn, before the rule, fixed the ball ahead and the angle from it to
+    the goal but left the robot's heading, the kick's aim, free within both tolerances."""
+    data = record("shoot", 41, seed=seed)
+    traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
+    specs = discover(traces, RunConfig().watch, CONFIG, [], "shoot").specs
+    turn = next(s for s in specs if matches(s, "LM3"))
+    heading = {v.name: v for v in turn.variables}["goal_angle"]
+    assert not heading.arbitrary
+    assert abs(heading.centre) < 0.1 and heading.tolerance < 0.2
