@@ -55,10 +55,11 @@ class DiscoveryConfig:
     different in every demonstration, does not join."""
     keep_range: float = 0.25
     """A variable outside the chosen space joins the goal only when its goal tolerance is at
-    most this share of its interquartile range over everything watched: held at a precision
-    that tells the goal apart (the ball at the kicker: 0.03 m of a 2 m range), not merely held
-    (the goal 5-7 m away, +- 1.5 m; a ball at rest nearly all the time has no range to tell
-    a goal by)."""
+    most this share of its range: held at a precision that tells the goal apart (the ball at
+    the kicker: 0.03 m of a 2 m range), not merely held (the goal 5-7 m away, +- 1.5 m). A
+    distance's range is its 5-95 % span over everything watched (a ball at rest nearly all the
+    time has no range to tell a goal by); an angle's is the circle, so a direction the
+    demonstrator held all along still joins."""
     tolerance_quantile: float = 0.97
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
     result_quantile: float = 0.9

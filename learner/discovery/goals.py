@@ -11,8 +11,9 @@ samples that arrived in that region:
   "arbitrary"). A variable outside the chosen space joins the goal only when the
   demonstrations (at least half of those that arrived seen there) end the segment at one value
   of it, up to the observer's noise (`DiscoveryConfig.keep_noise`), and its goal is narrow next
-  to the variable's own range over everything watched (`DiscoveryConfig.keep_range`): a value
-  held at a precision that tells the goal apart, not a metres-wide "keep". A body's direction
+  to the variable's range (`DiscoveryConfig.keep_range`; a distance's over everything watched,
+  an angle's the circle): a value held at a precision that tells the goal apart, not a
+  metres-wide "keep". A body's direction
   that the goal implies (it fixes the ball ahead and the angle from the ball to that body) joins
   on the second test alone: its spread is the other two's, not the observer's noise.
 - **Scale** of each variable: its interquartile range while watching (inputs and proxy value).
@@ -27,7 +28,7 @@ from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import GoalRegion, centre_of, difference, resolution
 from learner.discovery.space_scores import SpaceScore
 from learner.discovery.spec import ModuleSpec, VariableGoal
-from learner.observe.features import BODIES, RELATION, feature_index
+from learner.observe.features import ANGULAR, BODIES, RELATION, feature_index
 from learner.observe.watcher import WatchConfig
 
 
@@ -210,12 +211,17 @@ def _consistent(
 
 
 def _narrow(name: str, data: WatchedSamples, at_goal: np.ndarray, config: DiscoveryConfig) -> bool:
-    """The goal the demonstrations' values make is narrow next to the variable's range over
-    everything watched (the `tolerance_quantile` of their distances to its centre at most
-    `keep_range` times the span of the variable's 5th to 95th percentile): a value held at a
-    precision that tells the goal apart, not a metres-wide band."""
-    everywhere = data.features[:, feature_index(name)]
-    span = np.nanpercentile(everywhere, 95) - np.nanpercentile(everywhere, 5)
+    """The goal the demonstrations' values make is narrow next to the variable's range (the
+    `tolerance_quantile` of their distances to its centre at most `keep_range` times that
+    range): a value held at a precision that tells the goal apart, not a metres-wide band. A
+    distance's range is the span of its 5th to 95th percentile over everything watched; an
+    angle's is the circle, whatever was watched: a direction held all along (a shooter that
+    always faces the ball) is still a narrow goal among the directions a learner could face."""
+    if name in ANGULAR:
+        span = 2.0 * np.pi
+    else:
+        everywhere = data.features[:, feature_index(name)]
+        span = np.nanpercentile(everywhere, 95) - np.nanpercentile(everywhere, 5)
     held = goal_region(
         name, "keep", _per_episode(name, data, at_goal), 1.0, config.tolerance_quantile
     )

@@ -1,7 +1,9 @@
-"""A chosen space's goal: a body's direction that the goal implies joins it."""
+"""A chosen space's goal: a body's direction that the goal implies joins it, and a direction
+held all along joins as one held at the goal."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from demonstrators import record
@@ -11,6 +13,7 @@ from learner.discovery.spec import VariableGoal
 from learner.loop import RunConfig
 from learner.observe import CameraNoise, WatchConfig, watch_set
 from learner.report.table_one import matches
+from msl_env import observation_layout, wrap_angle
 
 CONFIG = DiscoveryConfig()
 
@@ -63,3 +66,48 @@ def test_the_shots_turn_faces_the_goal_where_the_demonstrators_did(seed: int) ->
     heading = {v.name: v for v in turn.variables}["goal_angle"]
     assert not heading.arbitrary
     assert abs(heading.centre) < 0.1 and heading.tolerance < 0.2
+
+
+class BallFacingShooter:
+    """Faces the ball all along: walks to 0.45 m of it, circles it until the goal lies behind
+    it, walks onto it and kicks when the goal is ahead (the shape of a user's shooter that found
+    the contact without the ball's direction, before an angle's range was the circle)."""
+
+    phases = ("approach", "orbit", "kick")
+
+    def __init__(self, agent: str = "passer"):
+        layout = observation_layout(agent)
+        self.columns = [layout.index(n) for n in ("ball.distance", "ball.bearing")]
+        self.columns.append(layout.index("opponent_goal.bearing"))
+        self.phase = "approach"
+
+    def reset(self, seed=None):
+        self.phase = "approach"
+
+    def act(self, observation):
+        d, ball, goal = observation[self.columns]
+        off = float(wrap_angle(goal - ball))
+        turn = np.clip(5 * ball / 6, -1, 1)
+        if d > 0.6:
+            self.phase = "approach"
+            forward = np.clip(0.8 * (d - 0.45), 0.1, 1.0) * np.cos(ball)
+            return np.array([forward, 0.6 * np.sin(ball), turn, 0.0])
+        if abs(off) > 0.3 or (abs(off) > 0.08 and self.phase != "kick"):
+            self.phase = "orbit"
+            return np.array([1.5 * (d - 0.4), np.clip(-1.5 * off, -0.5, 0.5), turn, 0.0])
+        self.phase = "kick"
+        kick = float(d < 0.08 and abs(goal) < 0.1)
+        return np.array([0.35, np.clip(-1.5 * off, -0.3, 0.3), turn, kick])
+
+
+def test_a_direction_held_all_along_joins_the_goal() -> None:
+    """The ball's direction never leaves 0 while watching, so its spread over everything watched
+    is no wider than its goal; measured against the circle it is a narrow goal, joins, and with
+    the angle from the ball to the goal it implies the kick's aim."""
+    data = record("shoot", 41, seed=3, demonstrator=BallFacingShooter())
+    traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
+    specs = discover(traces, RunConfig().watch, CONFIG, [], "shoot").specs
+    contact = next(s for s in specs if "ball_goal_angle" in s.variable_names)
+    goals = {v.name: v for v in contact.variables}
+    for name in ("ball_angle", "goal_angle"):
+        assert not goals[name].arbitrary and abs(goals[name].centre) < 0.1, name
