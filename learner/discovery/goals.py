@@ -13,9 +13,9 @@ samples that arrived in that region:
   of it, up to the observer's noise (`DiscoveryConfig.keep_noise`), and its goal is narrow next
   to the variable's range (`DiscoveryConfig.keep_range`; a distance's over everything watched,
   an angle's the circle): a value held at a precision that tells the goal apart, not a
-  metres-wide "keep". A body's direction
-  that the goal implies (it fixes the ball ahead and the angle from the ball to that body) joins
-  on the second test alone: its spread is the other two's, not the observer's noise.
+  metres-wide "keep". A body's direction that the goal implies (it fixes the ball ahead and the
+  angle from the ball to that body) joins on the second test alone: its spread is the other
+  two's, not the observer's noise.
 - **Scale** of each variable: its interquartile range while watching (inputs and proxy value).
 """
 
