@@ -52,7 +52,7 @@ import json
 import math
 import time
 from pathlib import Path
-from types import SimpleNamespace
+from typing import ClassVar
 
 import gymnasium
 import numpy as np
@@ -79,11 +79,24 @@ DISTANCE_SCALE = 5.0
 
 
 # ------------------------------------------------------------------------------- the flat task
+class _NoSpec:
+    """What `OptionsTask` reads of a module's spec, for a primitive: no input columns and no
+    variable to keep (so none can be lost)."""
+
+    columns: ClassVar[list[int]] = []  # a list: an empty tuple would index every column
+
+    def kept(self, features: np.ndarray) -> np.ndarray:
+        return np.zeros(0, dtype=bool)
+
+    def lost(self, features: np.ndarray, held: np.ndarray) -> bool:
+        return False
+
+
 class _Primitive:
     """A motion primitive as an option of one decision: what `OptionsTask.step` asks of a module
-    (a name, a goal that never holds, no input columns, a greedy action)."""
+    (a name, a goal that never holds, a spec with nothing to keep, a greedy action)."""
 
-    spec = SimpleNamespace(columns=[])
+    spec = _NoSpec()
 
     def __init__(self, index: int):
         self.index = index
@@ -246,7 +259,7 @@ def train_flat(
                 f"eps {greedy.eps.item():.2f}",
                 flush=True,
             )
-            best.offer(point["success_rate"], network)
+            best.offer(point, network)
             next_point += budget / curve_points
         if gym_env.env_steps >= budget:
             break
