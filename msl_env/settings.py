@@ -43,8 +43,45 @@ def _value(hint: Any, value: Any, where: str) -> Any:
     if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         return from_dict(hint, value, f"{where}.")
     if _is_tuple(hint) and isinstance(value, list):
-        return tuple(value)
+        value = tuple(value)
+    _check(hint, value, where)
     return value
+
+
+_KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
+def _check(hint: Any, value: Any, where: str) -> None:
+    """Refuse, by name, a `value` that is not of the plain kind `hint` says (a bool, an int, a
+    number, a string, one of a Literal's values, None where optional, and tuples of those,
+    element by element): ``--set dqn.frames=abc`` says so instead of failing in a comparison
+    deep inside. Hints of other forms are left to the dataclass."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return
+        (hint,) = [a for a in args if a is not type(None)] or [hint]
+        origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is typing.Literal:
+        if value not in args:
+            raise ValueError(f"{where} must be one of {list(args)}, got {value!r}")
+    elif origin is tuple and isinstance(value, tuple):
+        kinds = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
+        if len(kinds) != len(value):
+            raise ValueError(f"{where} must have {len(kinds)} values, got {list(value)!r}")
+        for k, (kind, item) in enumerate(zip(kinds, value, strict=True)):
+            _check(kind, item, f"{where}[{k}]")
+    elif hint in _KINDS and not _is_kind(hint, value):
+        raise ValueError(f"{where} must be {_KINDS[hint]}, got {value!r}")
+
+
+def _is_kind(hint: type, value: Any) -> bool:
+    """`value` is a `hint` (an int counts as a number; a bool is neither an int nor a number)."""
+    if hint is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, hint)
 
 
 def _is_tuple(hint: Any) -> bool:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from demonstrators.play import play
 from demonstrators.recorder import DEFAULT_CAST
+from learner.cli.arguments import seed
 from msl_env.video import replay, save_gif
 
 
@@ -19,7 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenario", default="pass", choices=sorted(DEFAULT_CAST), help="(default pass)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="episode seed (default 0)")
     parser.add_argument(
         "--max-cycles", type=int, default=None, help="truncate after N control steps"
     )

@@ -17,6 +17,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from demonstrators.recorder import DEFAULT_CAST, STYLES, record
+from learner.cli.arguments import seed
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -26,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"one of {sorted(DEFAULT_CAST)}, or any name with --demonstrator (default pass)",
     )
     parser.add_argument("--episodes", type=int, default=41, help="how many (default 41)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the whole set (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the whole set (default 0)")
     parser.add_argument("--out", type=Path, required=True, help="the .npz file to write")
     parser.add_argument(
         "--demonstrator",

@@ -11,6 +11,7 @@ from learner.act.modules import load_module, load_modules
 from learner.act.options import HierarchyConfig
 from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.repertoire import Repertoire
+from learner.cli.arguments import seed
 from msl_env.video import save_gif
 
 
@@ -18,7 +19,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("repertoire", help="a repertoire folder, or a run folder holding one")
     parser.add_argument("name", help="module or hierarchy name (see `msl-learn show`)")
     parser.add_argument("--out", required=True, help="GIF file to write")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument(
         "--start", choices=("observed", "random"), default="observed", help="module start states"
     )

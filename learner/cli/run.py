@@ -13,6 +13,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from learner.cli.arguments import seed
 from learner.loop import RunConfig, run
 from learner.loop.config import STOPS
 from learner.report import write_report
@@ -22,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="runs/latest", help="run folder (default: runs/latest)")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
     add_config_arguments(parser)
-    parser.add_argument("--seed", type=int, help="seed of the whole run (default 0)")
+    parser.add_argument("--seed", type=seed, help="seed of the whole run (default 0)")
     add_one_core_argument(parser)
 
 

@@ -17,6 +17,7 @@ import argparse
 import re
 from pathlib import Path
 
+from learner.cli.arguments import seed
 from msl_env.scenarios import SCENARIOS
 
 
@@ -29,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=SCENARIOS,
         help="start distribution (default: the behaviour's own, else free)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the starts (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the starts (default 0)")
     parser.add_argument(
         "--max-cycles", type=int, default=None, help="end episodes after N control steps"
     )

@@ -15,6 +15,7 @@ from learner.act.dqn import DQNConfig
 from learner.act.modules import evaluate, save_module
 from learner.act.repertoire import Repertoire
 from learner.act.training import train_module
+from learner.cli.arguments import seed
 from learner.cli.run import add_one_core_argument
 from learner.discovery.spec import ModuleSpec
 
@@ -23,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("spec", help="a module spec JSON (from `msl-learn discover`)")
     parser.add_argument("--repertoire", required=True, help="repertoire folder to add it to")
     parser.add_argument("--frames", type=int, default=DQNConfig().frames, help="practice decisions")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument(
         "--checkpoint", help="checkpoint file (default: REPERTOIRE/.checkpoints/NAME.pt)"
     )

@@ -132,6 +132,33 @@ def test_an_unknown_behaviour_is_refused_before_anything_is_learned(
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["--set", "dqn.frames=abc"], "dqn.frames must be an integer, got 'abc'"),
+        (["--set", "seed=-3"], "seed must be a non-negative int, got -3"),
+    ],
+    ids=["wrong-kind", "negative-seed"],
+)
+def test_a_bad_value_is_named_before_anything_is_recorded(
+    argv: list[str], named: str, tmp_path: Path, capsys
+) -> None:
+    """A value of the wrong kind says which and what was given, instead of failing deep inside
+    (a comparison of a string with an int; numpy's "expected non-negative integer")."""
+    out = tmp_path / "run"
+    assert cli.main(["run", "--quick", *argv, "--out", str(out)]) == 2
+    assert named in one_line(capsys, "run")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", ["run", "observe", "train-module", "env", "teach"])
+def test_a_negative_seed_flag_is_named_by_the_parser(command: str, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        cli.main([command, "--seed", "-3"])
+    assert exit_.value.code == 2
+    assert "a seed is a non-negative integer, got '-3'" in capsys.readouterr().err
+
+
 def test_discover_refuses_an_episode_out_of_range_before_writing(tmp_path: Path, capsys) -> None:
     from demonstrators import record
 
