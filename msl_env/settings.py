@@ -60,12 +60,17 @@ def _check(hint: Any, value: Any, where: str) -> None:
     if origin in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
             return
-        (hint,) = [a for a in args if a is not type(None)] or [hint]
+        members = [a for a in args if a is not type(None)]
+        if len(members) != 1:
+            return
+        hint = members[0]
         origin, args = typing.get_origin(hint), typing.get_args(hint)
     if origin is typing.Literal:
         if value not in args:
             raise ValueError(f"{where} must be one of {list(args)}, got {value!r}")
-    elif origin is tuple and isinstance(value, tuple):
+    elif origin is tuple:
+        if not isinstance(value, tuple):
+            raise ValueError(f"{where} must be a list, got {value!r}")
         kinds = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
         if len(kinds) != len(value):
             raise ValueError(f"{where} must have {len(kinds)} values, got {list(value)!r}")

@@ -50,6 +50,7 @@ def test_a_value_the_dataclass_refuses_keeps_its_own_message() -> None:
         ({"dqn": {"hidden": [64, "wide"]}}, r"dqn\.hidden\[1\] must be an integer, got 'wide'"),
         ({"practice": {"start_distance": [1.0]}}, r"start_distance must have 2 values"),
         ({"behaviors": ["pass", 3]}, r"behaviors\[1\] must be a string, got 3"),
+        ({"behaviors": "pass"}, r"behaviors must be a list, got 'pass'"),
         ({"stop_after": 7}, r"stop_after must be a string, got 7"),
     ],
 )
