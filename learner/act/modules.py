@@ -9,6 +9,7 @@ is learned. `evaluate` measures a module's greedy success from seeded starts; `s
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from functools import partial
@@ -18,6 +19,7 @@ import torch
 
 from learner.act.cores import run_attempts
 from learner.act.dqn import DQNConfig, out_of_reach
+from learner.act.narrowing import ClosestApproach
 from learner.act.practice import (
     PracticeConfig,
     PracticeEnv,
@@ -121,16 +123,20 @@ def evaluate(
     """Greedy success rate over `episodes` seeded attempts from `start` ("random"/"observed");
     with `give_up_below`, over the attempts run until that rate is out of reach
     (`learner.act.dqn.out_of_reach`). Shared with the second core inside
-    `learner.act.cores.two_cores`."""
+    `learner.act.cores.two_cores`. ``unmet`` counts, per goal variable, the failed attempts
+    that left it unmet where they came closest to the goal (`learner.act.narrowing`)."""
     attempts = partial(_attempts, module, practice, env_config, start)
     outcomes = run_attempts(attempts, seed, episodes, give_up_below)
-    successes, returns, seconds = (np.array(column) for column in zip(*outcomes, strict=True))
+    successes, returns, seconds, unmet = zip(*outcomes, strict=True)
+    successes, returns, seconds = np.array(successes), np.array(returns), np.array(seconds)
     return {
         "episodes": len(outcomes),
         "successes": int(successes.sum()),
         "success_rate": float(successes.mean()),
         "mean_return": float(returns.mean()),
         "mean_seconds": float(seconds.mean()),
+        "failures": int((~successes).sum()),
+        "unmet": dict(Counter(name for names in unmet for name in names)),
     }
 
 
@@ -143,8 +149,10 @@ def _attempts(
     episodes: int,
     give_up_below: float | None,
 ) -> list[tuple[bool, float, float]]:
-    """(success, return, seconds) of greedy attempts from `seeds`, until `give_up_below` is out
-    of reach for an evaluation of `episodes` (`learner.act.cores.Attempts`)."""
+    """(success, return, seconds, the goal variables a failure left unmet at its closest
+    approach: `learner.act.narrowing.ClosestApproach`) of greedy attempts from `seeds`, until
+    `give_up_below` is out of reach for an evaluation of `episodes`
+    (`learner.act.cores.Attempts`)."""
     env = PracticeEnv(module.spec, practice, env_config)
     outcomes, successes = [], 0
     for k, seed in enumerate(seeds):
@@ -152,13 +160,16 @@ def _attempts(
             break
         obs, _ = env.reset(seed=seed, options={"start": start})
         total, steps, done = 0.0, 0, False
+        closest = ClosestApproach(module.spec)
         while not done:
             obs, reward, terminated, truncated, info = env.step(module.act_encoded(obs))
+            closest.update(env.features)
             total += reward
             steps += 1
             done = terminated or truncated
         successes += int(info["success"])
-        outcomes.append((bool(info["success"]), total, steps * env.dt))
+        unmet = () if info["success"] else closest.unmet()
+        outcomes.append((bool(info["success"]), total, steps * env.dt, unmet))
     env.close()
     return outcomes
 

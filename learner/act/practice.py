@@ -70,10 +70,17 @@ class PracticeConfig:
     """Range of the observer's surface distance to the ball in random starts, m."""
     lost_sight: float = 1.0
     """Seconds without seeing the ball that end an attempt as a failure."""
+    narrow_below: float | None = 0.9
+    """A trained module whose success from random starts is below this is trained once more
+    without the variables that joined its goal from outside its space and that most of its
+    failures left unmet (`learner.act.narrowing`); the better of the two is kept (None:
+    never)."""
 
     def __post_init__(self) -> None:
         if not (self.time_limit > 0 and 0 < self.gamma <= 1 and 0 <= self.observed_share <= 1):
             raise ValueError("time_limit must be > 0, gamma in (0, 1], observed_share in [0, 1]")
+        if self.narrow_below is not None and not 0 < self.narrow_below <= 1:
+            raise ValueError(f"narrow_below must be in (0, 1] or None, got {self.narrow_below}")
 
 
 def potential(

@@ -1,6 +1,8 @@
 """``msl-learn train-module SPEC.json --repertoire DIR``: learn one module by DQN in the
 observer's body, with a progress bar, checkpoints (``--checkpoint``; an interrupted run resumes
-from it) and an evaluation over seeded random starts, into the repertoire."""
+from it) and an evaluation over seeded random starts, into the repertoire; a module below 90 %
+there is trained once more without the joined variables its failures left unmet, as in the
+loop (`learner.act.narrowing`)."""
 
 from __future__ import annotations
 
@@ -8,16 +10,16 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from tqdm import tqdm
-
 from learner.act.cores import two_cores
 from learner.act.dqn import DQNConfig
-from learner.act.modules import evaluate, save_module
+from learner.act.modules import save_module
 from learner.act.repertoire import Repertoire
-from learner.act.training import train_module
 from learner.cli.arguments import seed
 from learner.cli.run import add_one_core_argument
 from learner.discovery.spec import ModuleSpec
+from learner.loop import RunConfig
+from learner.loop.stages import trained_module
+from msl_env import SoccerConfig
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,13 +71,27 @@ def main(args: argparse.Namespace) -> int:
         checkpoint_every=args.checkpoint_every,
         stop_at=args.stop_at,
     )
-    bar = tqdm(total=config.frames, desc=f"train {spec.name}")
-    with bar, two_cores(not args.one_core):
-        module = train_module(
-            spec, config, seed=args.seed, checkpoint=checkpoint, on_progress=bar.update
+    with two_cores(not args.one_core):
+        trained = trained_module(
+            spec,
+            RunConfig(dqn=config, eval_trials=args.trials),
+            SoccerConfig(),
+            args.seed,
+            checkpoint,
+            evaluation_seed=EVALUATION_SEED,
         )
-        evaluation = evaluate(module, args.trials)
-    save_module(repertoire, module, evaluation)
-    ok, n = evaluation["successes"], evaluation["episodes"]
+    save_module(repertoire, trained.module, trained.evaluation)
+    if trained.narrowed:
+        how = trained.narrowed
+        print(
+            f"{spec.name}: {how['success_before']:.0%} from random starts with the discovered "
+            f"goal, {how['success_narrowed']:.0%} without {', '.join(how['dropped'])} (joined "
+            f"variables its failures left unmet): the {how['kept']} goal kept"
+        )
+    ok, n = trained.evaluation["successes"], trained.evaluation["episodes"]
     print(f"{spec.name}: {ok}/{n} successes from random starts")
     return 0
+
+
+EVALUATION_SEED = 10_000
+"""First seed of the evaluation's random starts (`learner.act.modules.evaluate`'s default)."""

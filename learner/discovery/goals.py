@@ -71,6 +71,7 @@ def make_spec(
         },
         episodes=data.n_episodes,
         provenance={
+            "space": list(chosen.space),
             "space_raw_information": round(chosen.raw, 6),
             "chance": round(chosen.chance, 6),
         },

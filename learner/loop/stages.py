@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
 
@@ -32,6 +32,7 @@ from learner import seeds
 from learner.act.cores import in_turn
 from learner.act.hierarchy import Hierarchy, load_behavior, load_hierarchy, save_hierarchy
 from learner.act.modules import BehaviorModule, evaluate, load_module, load_modules, save_module
+from learner.act.narrowing import narrowed, unreachable_joins
 from learner.act.options import OptionsTask
 from learner.act.primitives import DECISION_REPEAT
 from learner.act.recording import hierarchy_frames, module_frames
@@ -122,7 +123,10 @@ class BehaviorStages:
             return {**entry, "stopped_after": "discover"}
         self.train(disc["new"])
         for name in disc["new"]:
-            entry["modules"][name] = self.folder.training(name)["evaluation"]
+            training = self.folder.training(name)
+            entry["modules"][name] = training["evaluation"]
+            if training.get("narrowed"):
+                entry.setdefault("narrowed", {})[name] = training["narrowed"]
         integrated = disc["result"] is not None and self.config.stop_after != "train"
         if integrated:
             self._once("hierarchy", lambda: self.integrate(dataset))
@@ -234,18 +238,19 @@ class BehaviorStages:
             )
             for position, (k, name) in enumerate(todo)
         ]
-        for (_, name), (module, evaluation, seconds) in zip(todo, in_turn(tasks), strict=True):
-            save_module(folder.repertoire, module, evaluation)
+        for (_, name), trained in zip(todo, in_turn(tasks), strict=True):
+            save_module(folder.repertoire, trained.module, trained.evaluation)
             folder.write_json(
                 {
-                    "stats": asdict(module.stats),
-                    "evaluation": evaluation,
-                    "env_steps": module.stats.frames * DECISION_REPEAT,
+                    "stats": asdict(trained.module.stats),
+                    "evaluation": trained.evaluation,
+                    "env_steps": trained.env_steps,
+                    "narrowed": trained.narrowed,
                 },
                 "training",
                 f"{name}.json",
             )
-            folder.mark(f"{self.behavior}:train:{name}", seconds)
+            folder.mark(f"{self.behavior}:train:{name}", trained.seconds)
 
     def integrate(self, dataset: DemonstrationSet) -> None:
         """Train the hierarchy over every learned module and the behaviours learned before whose
@@ -343,6 +348,18 @@ class BehaviorStages:
         return int(steps)
 
 
+@dataclass
+class TrainedModule:
+    """A module as the loop trained it: its evaluation, the env steps and wall seconds of all
+    its practice, and, when it was trained again on a narrowed goal, how (``narrowed``)."""
+
+    module: BehaviorModule
+    evaluation: dict
+    env_steps: int
+    seconds: float
+    narrowed: dict | None = None
+
+
 def trained_module(
     spec: ModuleSpec,
     config: RunConfig,
@@ -351,11 +368,55 @@ def trained_module(
     checkpoint: Path,
     evaluation_seed: int,
     bar_position: int = 0,
-) -> tuple[BehaviorModule, dict, float]:
+) -> TrainedModule:
     """`spec` trained from `seed` (resumed from `checkpoint`) and evaluated over
-    `config.eval_trials` starts from `evaluation_seed`, with the wall seconds it took: a
-    picklable task for either core."""
+    `config.eval_trials` starts from `evaluation_seed`; below `PracticeConfig.narrow_below`,
+    trained once more without the joins its failures left unmet (`learner.act.narrowing`,
+    checkpointed beside `checkpoint`), keeping the better: a picklable task for either core."""
     started = time.perf_counter()
+    practise = partial(
+        _practised,
+        config=config,
+        env_config=env_config,
+        seed=seed,
+        evaluation_seed=evaluation_seed,
+        bar_position=bar_position,
+    )
+    module, evaluation = practise(spec, checkpoint)
+    env_steps, narrowing = module.stats.frames * DECISION_REPEAT, None
+    below = config.practice.narrow_below
+    short = below is not None and evaluation["success_rate"] < below
+    dropped = unreachable_joins(spec, evaluation) if short else []
+    if dropped:
+        again, again_evaluation = practise(
+            narrowed(spec, dropped),
+            checkpoint.with_name(f"{checkpoint.stem}-narrowed{checkpoint.suffix}"),
+        )
+        env_steps += again.stats.frames * DECISION_REPEAT
+        kept = again_evaluation["success_rate"] > evaluation["success_rate"]
+        narrowing = {
+            "dropped": dropped,
+            "unmet": evaluation["unmet"],
+            "failures": evaluation["failures"],
+            "success_before": evaluation["success_rate"],
+            "success_narrowed": again_evaluation["success_rate"],
+            "kept": "narrowed" if kept else "discovered",
+        }
+        if kept:
+            module, evaluation = again, again_evaluation
+    return TrainedModule(module, evaluation, env_steps, time.perf_counter() - started, narrowing)
+
+
+def _practised(
+    spec: ModuleSpec,
+    checkpoint: Path,
+    config: RunConfig,
+    env_config: SoccerConfig,
+    seed: int,
+    evaluation_seed: int,
+    bar_position: int,
+) -> tuple[BehaviorModule, dict]:
+    """`spec` trained and evaluated as `trained_module` says."""
     with _bar(config.dqn.frames, f"train {spec.name}", bar_position) as bar:
         module = train_module(
             spec,
@@ -373,7 +434,7 @@ def trained_module(
         practice=config.practice,
         env_config=env_config,
     )
-    return module, evaluation, time.perf_counter() - started
+    return module, evaluation
 
 
 def _result_names(result: dict) -> list[str]:

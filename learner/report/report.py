@@ -163,6 +163,14 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
         lines.append(
             f"| {row['learner']} | {row['successes']} | {row['trials']} | {row['rate']:.2f} |"
         )
+    for name, how in entry.get("narrowed", {}).items():
+        unmet = ", ".join(f"{v} ({how['unmet'][v]})" for v in how["dropped"])
+        lines += [
+            f"{name} reached its goal from {how['success_before']:.0%} of random starts and was "
+            f"trained again without the joined variables its {how['failures']} failures left "
+            f"unmet: {unmet}; {how['success_narrowed']:.0%} then, the {how['kept']} goal kept.",
+            "",
+        ]
     if not entry.get("hierarchy") and entry.get("not_integrated_because"):
         lines += [f"Not integrated: {entry['not_integrated_because']}.", ""]
     success, returns = curves(folder, behavior, entry)
