@@ -2,7 +2,7 @@
 observer's body, with a progress bar, checkpoints (``--checkpoint``; an interrupted run resumes
 from it) and an evaluation over seeded random starts, into the repertoire; a module below 90 %
 there is trained once more without the joined variables its failures left unmet, as in the
-loop (`learner.act.narrowing`)."""
+loop (`learner.act.narrowing`; ``--keep-goal``: never)."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from pathlib import Path
 from learner.act.cores import two_cores
 from learner.act.dqn import DQNConfig
 from learner.act.modules import save_module
+from learner.act.practice import PracticeConfig
 from learner.act.repertoire import Repertoire
 from learner.cli.arguments import seed
 from learner.cli.run import add_one_core_argument
@@ -37,6 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=DQNConfig().checkpoint_every,
         help="frames between checkpoints",
+    )
+    parser.add_argument(
+        "--keep-goal",
+        action="store_true",
+        help="train the spec's goal as given, never again on a narrowed one",
     )
     parser.add_argument(
         "--stop-at",
@@ -74,7 +80,11 @@ def main(args: argparse.Namespace) -> int:
     with two_cores(not args.one_core):
         trained = trained_module(
             spec,
-            RunConfig(dqn=config, eval_trials=args.trials),
+            RunConfig(
+                dqn=config,
+                eval_trials=args.trials,
+                practice=PracticeConfig(narrow_below=None) if args.keep_goal else PracticeConfig(),
+            ),
             SoccerConfig(),
             args.seed,
             checkpoint,

@@ -84,7 +84,8 @@ class RunConfig:
 
     @classmethod
     def quick(cls, **overrides: Any) -> RunConfig:
-        """The smoke-test profile: fewer demonstrations, budgets and trials (about 2 minutes)."""
+        """The smoke-test profile: fewer demonstrations, budgets and trials (about 2 minutes), and
+        no second training on a narrowed goal (`PracticeConfig.narrow_below`)."""
         base = cls(
             episodes=12,
             eval_trials=20,
@@ -92,6 +93,7 @@ class RunConfig:
                 frames=3_000, init_random_frames=500, eval_every=10**9, checkpoint_every=1_024
             ),
             hierarchy=HierarchyConfig(episodes=40),
+            practice=PracticeConfig(narrow_below=None),  # its modules' failures are the budget's
             media=False,
         )
         return dataclasses.replace(base, **overrides)

@@ -116,3 +116,20 @@ def test_no_second_training_without_a_floor(tmp_path) -> None:
     )
     result = trained_module(JOINED, config, SoccerConfig(), 3, tmp_path / "LM1.pt", 30_000)
     assert result.narrowed is None and result.env_steps == 128 * 2
+
+
+def test_train_module_narrows_too_unless_told_to_keep_the_goal(tmp_path, capsys) -> None:
+    from learner import cli
+    from learner.act.repertoire import Repertoire
+
+    spec = tmp_path / "LM1.json"
+    spec.write_text(JOINED.to_json())
+    tiny = ["--frames", "256", "--trials", "4", "--one-core"]
+    assert cli.main(["train-module", str(spec), "--repertoire", str(tmp_path / "a"), *tiny]) == 0
+    assert "without goal_distance (joined variables its failures left unmet)" in (
+        capsys.readouterr().out
+    )
+    kept = ["--keep-goal", *tiny]
+    assert cli.main(["train-module", str(spec), "--repertoire", str(tmp_path / "b"), *kept]) == 0
+    assert "without" not in capsys.readouterr().out
+    assert Repertoire(tmp_path / "b").spec("LM1").variables == JOINED.variables
