@@ -148,7 +148,7 @@ def _attempts(
     seeds: Sequence[int],
     episodes: int,
     give_up_below: float | None,
-) -> list[tuple[bool, float, float]]:
+) -> list[tuple[bool, float, float, tuple[str, ...]]]:
     """(success, return, seconds, the goal variables a failure left unmet at its closest
     approach: `learner.act.narrowing.ClosestApproach`) of greedy attempts from `seeds`, until
     `give_up_below` is out of reach for an evaluation of `episodes`
