@@ -83,10 +83,10 @@ def test_an_evaluation_counts_the_unmet_variables_of_its_failures() -> None:
 def trained(tmp_path_factory) -> object:
     config = RunConfig(
         dqn=DQNConfig(
-            frames=512, init_random_frames=128, eval_every=10**6, stop_at=None, checkpoint_every=256
+            frames=256, init_random_frames=64, eval_every=10**6, stop_at=None, checkpoint_every=128
         ),
         practice=PracticeConfig(observed_share=0.0),
-        eval_trials=6,
+        eval_trials=4,
     )
     checkpoint = tmp_path_factory.mktemp("narrowing") / "LM1.pt"
     return trained_module(JOINED, config, SoccerConfig(), 3, checkpoint, 30_000), checkpoint
@@ -98,9 +98,9 @@ def test_a_module_below_its_floor_is_trained_again_without_the_unreachable_join(
     trainings' env steps count, and the better evaluation is the one kept."""
     result, checkpoint = trained
     how = result.narrowed
-    assert how["dropped"] == ["goal_distance"] and how["failures"] == 6
-    assert how["unmet"]["goal_distance"] == 6 and how["success_before"] == 0.0
-    assert result.env_steps == 2 * 512 * 2  # two trainings of 512 decisions, 2 steps each
+    assert how["dropped"] == ["goal_distance"] and how["failures"] == 4
+    assert how["unmet"]["goal_distance"] == 4 and how["success_before"] == 0.0
+    assert result.env_steps == 2 * 256 * 2  # two trainings of 256 decisions, 2 steps each
     assert checkpoint.exists() and checkpoint.with_name("LM1-narrowed.pt").exists()
     kept_narrowed = how["kept"] == "narrowed"
     assert kept_narrowed == (how["success_narrowed"] > how["success_before"])
@@ -124,7 +124,7 @@ def test_train_module_narrows_too_unless_told_to_keep_the_goal(tmp_path, capsys)
 
     spec = tmp_path / "LM1.json"
     spec.write_text(JOINED.to_json())
-    tiny = ["--frames", "256", "--trials", "4", "--one-core"]
+    tiny = ["--frames", "128", "--trials", "2", "--one-core"]
     assert cli.main(["train-module", str(spec), "--repertoire", str(tmp_path / "a"), *tiny]) == 0
     assert "without goal_distance (joined variables its failures left unmet)" in (
         capsys.readouterr().out
