@@ -119,16 +119,19 @@ def evaluate(
     env_config: SoccerConfig | None = None,
     start: str = "random",
     give_up_below: float | None = None,
+    unmet: bool = False,
 ) -> dict:
     """Greedy success rate over `episodes` seeded attempts from `start` ("random"/"observed");
     with `give_up_below`, over the attempts run until that rate is out of reach
     (`learner.act.dqn.out_of_reach`). Shared with the second core inside
-    `learner.act.cores.two_cores`. ``unmet`` counts, per goal variable, the failed attempts
-    that left it unmet where they came closest to the goal (`learner.act.narrowing`)."""
-    attempts = partial(_attempts, module, practice, env_config, start)
+    `learner.act.cores.two_cores`. With `unmet`, the result's ``unmet`` counts, per goal
+    variable, the failed attempts that left it unmet where they came closest to the goal
+    (`learner.act.narrowing`; a per-step cost the learning-curve points do without)."""
+    attempts = partial(_attempts, module, practice, env_config, start, unmet)
     outcomes = run_attempts(attempts, seed, episodes, give_up_below)
-    successes, returns, seconds, unmet = zip(*outcomes, strict=True)
+    successes, returns, seconds, left = zip(*outcomes, strict=True)
     successes, returns, seconds = np.array(successes), np.array(returns), np.array(seconds)
+    counts = {"unmet": dict(Counter(name for names in left for name in names))} if unmet else {}
     return {
         "episodes": len(outcomes),
         "successes": int(successes.sum()),
@@ -136,7 +139,7 @@ def evaluate(
         "mean_return": float(returns.mean()),
         "mean_seconds": float(seconds.mean()),
         "failures": int((~successes).sum()),
-        "unmet": dict(Counter(name for names in unmet for name in names)),
+        **counts,
     }
 
 
@@ -145,14 +148,15 @@ def _attempts(
     practice: PracticeConfig | None,
     env_config: SoccerConfig | None,
     start: str,
+    track_unmet: bool,
     seeds: Sequence[int],
     episodes: int,
     give_up_below: float | None,
 ) -> list[tuple[bool, float, float, tuple[str, ...]]]:
     """(success, return, seconds, the goal variables a failure left unmet at its closest
-    approach: `learner.act.narrowing.ClosestApproach`) of greedy attempts from `seeds`, until
-    `give_up_below` is out of reach for an evaluation of `episodes`
-    (`learner.act.cores.Attempts`)."""
+    approach when `track_unmet`: `learner.act.narrowing.ClosestApproach`, else none) of greedy
+    attempts from `seeds`, until `give_up_below` is out of reach for an evaluation of
+    `episodes` (`learner.act.cores.Attempts`)."""
     env = PracticeEnv(module.spec, practice, env_config)
     outcomes, successes = [], 0
     for k, seed in enumerate(seeds):
@@ -160,15 +164,16 @@ def _attempts(
             break
         obs, _ = env.reset(seed=seed, options={"start": start})
         total, steps, done = 0.0, 0, False
-        closest = ClosestApproach(module.spec)
+        closest = ClosestApproach(module.spec) if track_unmet else None
         while not done:
             obs, reward, terminated, truncated, info = env.step(module.act_encoded(obs))
-            closest.update(env.features)
+            if closest is not None:
+                closest.update(env.features)
             total += reward
             steps += 1
             done = terminated or truncated
         successes += int(info["success"])
-        unmet = () if info["success"] else closest.unmet()
+        unmet = () if info["success"] or closest is None else closest.unmet()
         outcomes.append((bool(info["success"]), total, steps * env.dt, unmet))
     env.close()
     return outcomes

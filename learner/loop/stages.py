@@ -433,6 +433,7 @@ def _practised(
         seed=evaluation_seed,
         practice=config.practice,
         env_config=env_config,
+        unmet=True,
     )
     return module, evaluation
 

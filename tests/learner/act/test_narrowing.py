@@ -72,11 +72,12 @@ def test_a_narrowed_spec_records_what_it_dropped() -> None:
 def test_an_evaluation_counts_the_unmet_variables_of_its_failures() -> None:
     torch.manual_seed(0)
     module = BehaviorModule(JOINED, _mlp(JOINED, (16,)))
-    evaluation = evaluate(module, 4, seed=7)
+    evaluation = evaluate(module, 4, seed=7, unmet=True)
     assert evaluation["failures"] == 4 - evaluation["successes"]
     assert evaluation["unmet"]["goal_distance"] == evaluation["failures"]
     assert all(0 <= n <= evaluation["failures"] for n in evaluation["unmet"].values())
     json.dumps(evaluation)  # stored in the run folder as it is
+    assert "unmet" not in evaluate(module, 2, seed=7)  # the learning curve's points skip it
 
 
 @pytest.fixture(scope="module")
