@@ -148,6 +148,43 @@ def recorded(episodes: int) -> None:
         f"{t_scratch[-1] * 1e3:.0f} ms for the last; ratio scratch/online "
         f"{sum(t_scratch) / sum(t_online):.1f} (last {t_scratch[-1] / t_online[-1]:.1f})"
     )
+    goal_search(online)
+
+
+def goal_search(online) -> None:
+    """The first round's goal search over every watched episode: each space located alone
+    (`locate`, the definition) against all at once (`locate_spaces`, what a decision runs)."""
+    from learner.discovery.arrivals import WatchedSamples
+    from learner.discovery.goal_search import locate
+    from learner.discovery.space_scores import _arrival_goals
+    from learner.observe.features import feature_index
+
+    data = WatchedSamples(online._episodes, online._spaces)
+    labels = np.concatenate(online._remarkable) & data.counted
+    start = time.perf_counter()
+    rows, together = _arrival_goals(data, labels)
+    t_together = time.perf_counter() - start
+    start = time.perf_counter()
+    alone = []
+    for s in rows:
+        space = data.spaces.spaces[s]
+        at = data.arrivals(space, labels)
+        cols = [feature_index(name) for name in space]
+        alone.append(
+            locate(
+                space,
+                data.features[at][:, cols],
+                data.episode[at],
+                data.n_episodes,
+                data.noise[at][:, cols],
+            )
+        )
+    t_alone = time.perf_counter() - start
+    print(
+        f"goal search of {len(rows)} spaces: alone {t_alone * 1e3:.0f} ms, together "
+        f"{t_together * 1e3:.0f} ms, ratio alone/together {t_alone / t_together:.1f}, "
+        f"same goals to the bit: {alone == together}"
+    )
 
 
 def synthetic(args: argparse.Namespace) -> None:

@@ -8,6 +8,10 @@ search opens a box one *resolution* wide in each variable, counts the distinct d
 that arrive inside it, keeps the box that most demonstrations share (ties: the most arrivals),
 and re-centres it on the median of its arrivals (the circular mean for
 angles). The share of demonstrations arriving in the re-centred box is the goal's recurrence.
+An online decision locates the goals of hundreds of spaces after every watched episode, so
+`locate_spaces` does them all at once, from the union of their arrivals, with the boxes as
+packed bits (one byte holds eight points' "inside", each episode's points in whole bytes): the
+result is `locate`'s for each space alone, to the bit.
 
 The resolution is the one the fixed bins already use (`learner.discovery.binning`): half a
 sector (0.2 rad) for an angle, a third of the value for a distance or a speed (the half-width of
@@ -67,18 +71,33 @@ class GoalRegion:
     def contains(self, features: np.ndarray) -> np.ndarray:
         """(T,) bool: each row of `features` (T, len(FEATURES)) lies in the box (False where a
         variable is unobserved)."""
-        f = np.atleast_2d(features)
-        inside = np.ones(len(f), dtype=bool)
-        for name, c, w in zip(self.space, self.centre, self.half_width, strict=True):
-            with np.errstate(invalid="ignore"):
-                inside &= np.abs(difference(name, f[:, feature_index(name)], c)) <= w
-        return inside
+        return regions_contain([self], features)[0]
 
     def variable_contains(self, name: str, values: np.ndarray) -> np.ndarray:
         """(T,) bool: `values` of one variable of the space lie within its half-width."""
         k = self.space.index(name)
         with np.errstate(invalid="ignore"):
             return np.abs(difference(name, values, self.centre[k])) <= self.half_width[k]
+
+
+def regions_contain(regions: list[GoalRegion], features: np.ndarray) -> np.ndarray:
+    """(R, T) bool: each row of `features` (T, len(FEATURES)) lies in each region's box (False
+    where a variable is unobserved); one array operation per variable, not per region."""
+    f = np.atleast_2d(features)
+    inside = np.ones((len(regions), len(f)), dtype=bool)
+    by_name: dict[str, tuple[list[int], list[float], list[float]]] = {}
+    for r, region in enumerate(regions):
+        for name, c, w in zip(region.space, region.centre, region.half_width, strict=True):
+            rows, centres, widths = by_name.setdefault(name, ([], [], []))
+            rows.append(r)
+            centres.append(c)
+            widths.append(w)
+    for name, (rows, centres, widths) in by_name.items():
+        values = f[None, :, feature_index(name)]
+        with np.errstate(invalid="ignore"):
+            distance = np.abs(difference(name, values, np.array(centres)[:, None]))
+            inside[rows] &= distance <= np.array(widths)[:, None]
+    return inside
 
 
 def locate(
@@ -95,45 +114,154 @@ def locate(
     if len(values) == 0:
         return None
     noise = np.zeros_like(values) if noise is None else np.asarray(noise, dtype=float)
-    # (N, N) bool: point j lies in the box around point i, in every variable of the space
-    inside = np.ones((len(values), len(values)), dtype=bool)
-    for k, name in enumerate(space):
-        width = resolution(name, values[:, k], noise[:, k])[:, None]
-        inside &= np.abs(difference(name, values[None, :, k], values[:, k, None])) <= width
-    episode_of = np.asarray(episodes)
-    member = np.zeros((len(values), n_episodes), dtype=bool)
-    rows, cols = np.nonzero(inside)
-    member[rows, episode_of[cols]] = True
-    distinct = member.sum(axis=1)
-    count = inside.sum(axis=1)
-    best = int(np.lexsort((-count, -distinct))[0])
-    centre = tuple(centre_of(name, values[inside[best], k]) for k, name in enumerate(space))
-    typical = _median_noise(noise[inside[best]])
-    half = tuple(
-        float(resolution(name, c, n)) for name, c, n in zip(space, centre, typical, strict=True)
-    )
-    region = GoalRegion(space, centre, half, 0.0, 0)
-    arrived = region_of_points(region, values)
-    found = len(np.unique(episode_of[arrived]))
-    return GoalRegion(space, centre, half, found / n_episodes, found)
+    slots = np.arange(len(space))[None, :]
+    members = np.ones((1, len(values)), dtype=bool)
+    return locate_spaces(space, values, noise, episodes, n_episodes, slots, members)[0]
 
 
-def _median_noise(noise: np.ndarray) -> np.ndarray:
-    """Per column the median of the known (finite) noise values, 0 where none is known."""
-    out = np.zeros(noise.shape[1])
-    for k in range(noise.shape[1]):
-        known = noise[:, k][np.isfinite(noise[:, k])]
-        if known.size:
-            out[k] = float(np.median(known))
+def locate_spaces(
+    names: tuple[str, ...],
+    values: np.ndarray,
+    noise: np.ndarray,
+    episodes: np.ndarray,
+    n_episodes: int,
+    slots: np.ndarray,
+    members: np.ndarray,
+) -> list[GoalRegion]:
+    """The goals of many spaces at once (what `locate` does for each, in one pass of array
+    operations: an online decision locates hundreds). The points are the union of every
+    space's arrivals: `values` and `noise` (P, len(names)), their `episodes` (P,); space r is
+    made of the columns ``slots[r]`` (R, K; -1 pads a smaller space) and arrived at the points
+    ``members[r]`` (R, P bool, at least one each)."""
+    columns = _EpisodeColumns(np.asarray(episodes))
+    used = np.unique(slots[slots >= 0])
+    box = _best_boxes(names, values, noise, columns, slots, members)
+    centre = np.zeros(slots.shape)
+    half = np.zeros(slots.shape)
+    arrived = members.copy()
+    for c in used:
+        r, k = np.nonzero(slots == c)
+        centre[r, k] = _masked_centre(names[c], values[:, c], box[r])
+        known = box[r] & np.isfinite(noise[None, :, c])
+        typical = np.nan_to_num(_masked_median(noise[:, c], known), nan=0.0)
+        half[r, k] = resolution(names[c], centre[r, k], typical)
+        arrived[r] &= (
+            np.abs(difference(names[c], values[None, :, c], centre[r, k, None]))
+            <= (half[r, k, None])
+        )
+    found = columns.distinct(arrived)
+    out = []
+    for r, row in enumerate(slots):
+        k = row >= 0
+        space = tuple(names[c] for c in row[k])
+        out.append(
+            GoalRegion(
+                space,
+                tuple(map(float, centre[r, k])),
+                tuple(map(float, half[r, k])),
+                int(found[r]) / n_episodes,
+                int(found[r]),
+            )
+        )
     return out
 
 
-def region_of_points(region: GoalRegion, values: np.ndarray) -> np.ndarray:
-    """(N,) bool: the rows of `values` (N, len(space)) inside `region`."""
-    inside = np.ones(len(values), dtype=bool)
-    for k, name in enumerate(region.space):
-        inside &= region.variable_contains(name, values[:, k])
-    return inside
+def _best_boxes(
+    names: tuple[str, ...],
+    values: np.ndarray,
+    noise: np.ndarray,
+    columns: _EpisodeColumns,
+    slots: np.ndarray,
+    members: np.ndarray,
+) -> np.ndarray:
+    """(R, P) bool: the points inside each space's best box (`locate_spaces`'s arguments)."""
+    # per column, the points j in the one-resolution box around point i, as packed bits; the
+    # last entry (slot -1) holds every point
+    near = np.zeros((len(names) + 1, len(values), columns.n_bytes), dtype=np.uint8)
+    near[-1] = 0xFF
+    for c in np.unique(slots[slots >= 0]):
+        width = resolution(names[c], values[:, c], noise[:, c])[:, None]
+        near[c] = columns.pack(
+            np.abs(difference(names[c], values[None, :, c], values[:, c, None])) <= width
+        )
+    held = columns.pack(members)
+    box = np.zeros(members.shape, dtype=bool)
+    step = max(1, _CHUNK // max(1, len(values) * columns.n_bytes))
+    for lo in range(0, len(slots), step):
+        rows = np.arange(lo, min(lo + step, len(slots)))
+        inside = held[rows, None, :]
+        for k in range(slots.shape[1]):
+            inside = inside & near[slots[rows, k]]
+        count = np.bitwise_count(inside).sum(axis=2, dtype=np.int64)
+        distinct = columns.distinct_packed(inside)
+        # most demonstrations, then most arrivals, then the first point
+        key = np.where(members[rows], distinct * (len(values) + 1) + count, -1)
+        box[rows] = columns.unpack(inside[np.arange(len(rows)), key.argmax(axis=1)])
+    return box
+
+
+_CHUNK = 1 << 23
+"""Bytes of packed boxes one chunk of spaces holds (memory stays flat on long recordings)."""
+
+
+class _EpisodeColumns:
+    """The points as bit columns grouped by episode, each episode's group padded to whole
+    bytes, so that "in how many distinct demonstrations" is a reduction over bytes."""
+
+    def __init__(self, episodes: np.ndarray):
+        order = np.argsort(episodes, kind="stable")
+        sorted_episodes = episodes[order]
+        first = np.flatnonzero(np.r_[True, sorted_episodes[1:] != sorted_episodes[:-1]])
+        sizes = np.diff(np.append(first, len(episodes)))
+        padded = -(-sizes // 8) * 8
+        group_start = np.concatenate([[0], np.cumsum(padded)[:-1]]).astype(np.int64)
+        group = np.repeat(np.arange(len(first)), sizes)
+        self.position = np.empty(len(episodes), dtype=np.int64)
+        self.position[order] = group_start[group] + np.arange(len(episodes)) - first[group]
+        self.n_bits = int(padded.sum())
+        self.n_bytes = self.n_bits // 8
+        self.starts = group_start // 8
+
+    def pack(self, mask: np.ndarray) -> np.ndarray:
+        """(..., P) bool -> (..., n_bytes) packed bits."""
+        bits = np.zeros((*mask.shape[:-1], self.n_bits), dtype=bool)
+        bits[..., self.position] = mask
+        return np.packbits(bits, axis=-1)
+
+    def unpack(self, packed: np.ndarray) -> np.ndarray:
+        """(..., n_bytes) packed bits -> (..., P) bool."""
+        return np.unpackbits(packed, axis=-1)[..., self.position].astype(bool)
+
+    def distinct_packed(self, packed: np.ndarray) -> np.ndarray:
+        """(...,) the number of episodes with a set bit."""
+        if self.n_bytes == 0:
+            return np.zeros(packed.shape[:-1], dtype=np.int64)
+        return (np.bitwise_or.reduceat(packed, self.starts, axis=-1) != 0).sum(axis=-1)
+
+    def distinct(self, mask: np.ndarray) -> np.ndarray:
+        """(...,) the number of episodes with a point in `mask` (..., P)."""
+        return self.distinct_packed(self.pack(mask))
+
+
+def _masked_median(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(M,) the median of `x` (P,) over each row of `mask` (M, P) (NaN for an empty row), as
+    `np.median` computes it."""
+    n = mask.sum(axis=1)
+    ordered = np.sort(np.where(mask, x[None, :], np.inf), axis=1)
+    rows = np.arange(len(mask))
+    lo = ordered[rows, np.maximum(n - 1, 0) // 2]
+    hi = ordered[rows, n // 2]
+    return np.where(n > 0, (lo + hi) / 2, np.nan)
+
+
+def _masked_centre(name: str, x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """`centre_of` over each row of `mask` (M, P) of the values `x` (P,). An angle's unit
+    vectors are summed in order (a running sum, to which the other points add exact zeros), so
+    a box's centre does not depend on which other spaces' points were located with it."""
+    if name in ANGULAR:
+        total = np.cumsum(np.where(mask, np.exp(1j * x)[None, :], 0), axis=1)[:, -1]
+        return np.angle(total / mask.sum(axis=1))
+    return _masked_median(x, mask)
 
 
 def centre_of(name: str, values: np.ndarray) -> float:

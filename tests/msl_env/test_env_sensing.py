@@ -240,3 +240,16 @@ def test_scalar_wrap_equals_the_array_wrap_to_the_bit():
     wrapped = [wrap_float(a) for a in angles]
     assert np.array_equal(np.array(wrapped), wrap_angle(np.array(angles)))
     assert wrap_float(-math.pi) == math.pi and wrap_float(3 * math.pi) == math.pi
+
+
+def test_the_fast_wrap_of_large_arrays_equals_the_modulo_to_the_bit():
+    """`wrap_angle` wraps a large array within +-2 pi (differences of bearings) without the
+    modulo: it must give what `wrap_float` gives at every element, at the edges too (+-pi,
+    +-2 pi, -0.0, the neighbours of pi), and keep NaN (an unobserved value)."""
+    edges = [math.pi, -math.pi, 2 * math.pi, -2 * math.pi, 0.0, -0.0, math.nan]
+    edges += [math.nextafter(math.pi, 0.0), math.nextafter(-math.pi, 0.0), 1e-300, -1e-300]
+    angles = edges + np.random.default_rng(1).uniform(-2 * math.pi, 2 * math.pi, 20_000).tolist()
+    wrapped = wrap_angle(np.array(angles))
+    expected = np.array([math.nan if math.isnan(a) else wrap_float(a) for a in angles])
+    assert np.array_equal(wrapped, expected, equal_nan=True)
+    assert np.array_equal(np.signbit(wrapped), np.signbit(expected))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from learner.discovery.binning import EDGES
-from learner.discovery.goal_search import GoalRegion, locate, resolution
+from learner.discovery.goal_search import GoalRegion, locate, locate_spaces, resolution
 from learner.observe.features import FEATURES, feature_index
 
 
@@ -82,3 +82,38 @@ def test_no_arrival_is_no_goal() -> None:
     assert locate(("ball_distance",), np.empty((0, 1)), np.empty(0, int), 5) is None
     region = GoalRegion(("ball_distance",), (0.05,), (0.05,), 1.0, 3)
     assert not region.contains(np.full((1, len(FEATURES)), np.nan))[0]
+
+
+def test_many_spaces_located_at_once_are_each_located_alone() -> None:
+    """`locate_spaces` (one online decision locates hundreds of spaces from the union of their
+    arrivals) gives every space the goal `locate` gives it from its own arrivals alone, to the
+    bit: whatever the other spaces' points, episodes out of order, angles around the circle,
+    a space with more than eight arrivals in one episode."""
+    rng = np.random.default_rng(3)
+    names = ("ball_distance", "ball_angle", "receiver_angle", "goal_distance")
+    n = 120
+    values = np.column_stack(
+        [
+            rng.choice([0.05, 1.5], n) + rng.normal(0, 0.03, n),
+            rng.choice([0.0, 3.1], n) + rng.normal(0, 0.1, n),
+            rng.uniform(-np.pi, np.pi, n),
+            rng.uniform(0.5, 9.0, n),
+        ]
+    )
+    values[:, 1] = np.angle(np.exp(1j * values[:, 1]))
+    noise = rng.uniform(0, 0.05, values.shape)
+    episodes = rng.integers(0, 9, n)
+    episodes[:12] = 4  # one episode with twelve arrivals
+    slots = np.array([[0, -1, -1], [1, -1, -1], [0, 1, -1], [1, 2, 3], [0, 1, 3]])
+    members = rng.random((len(slots), n)) < 0.6
+    batch = locate_spaces(names, values, noise, episodes, 9, slots, members)
+    for row, member, got in zip(slots, members, batch, strict=True):
+        cols = row[row >= 0]
+        alone = locate(
+            tuple(names[c] for c in cols),
+            values[member][:, cols],
+            episodes[member],
+            9,
+            noise[member][:, cols],
+        )
+        assert got == alone

@@ -116,13 +116,13 @@ def test_a_later_decision_reuses_the_goals_located_from_unchanged_arrivals(
     calls = []
     real = space_scores._located
     monkeypatch.setattr(
-        space_scores, "_located", lambda *args: calls.append(args[1]) or real(*args)
+        space_scores, "_located", lambda *args: calls.append(len(args[2])) or real(*args)
     )
     online = OnlineDiscovery(WATCH, DISCOVERY, [], "pass")
     for trace in traces[:11]:
         online.add(trace)
     online.result()
-    first = len(calls)
+    first = sum(calls)
     online.add(traces[11])
     online.result()
-    assert 0 < len(calls) - first < 0.75 * first
+    assert 0 < sum(calls) - first < 0.75 * first
