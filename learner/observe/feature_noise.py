@@ -12,12 +12,12 @@ The observer knows its own camera (`msl_env.SensorConfig`: distance and bearing 
 range, heading noise), so it propagates that model through the feature computation by first-order
 error propagation, with the exact derivative of every variable (a distance or a bearing between
 object centres, `_RELATIONS`) with respect to every camera reading it uses, vectorised over the
-samples (central finite differences through the feature code, which this replaced, agree to 1.5e-6
-and cost 3.5 times as much). ``ball_speed`` comes from a smoothed finite difference of the ball
-position; its std follows from the position noise and the smoothing. A global per-variable
-calibration factor, the median ratio of the actual second differences to the predicted noise
-(`learner.observe.noise_scale.robust_noise_std` with a reference), absorbs what the first-order
-model misses.
+samples and the features (central finite differences through the feature code, which this
+replaced, agree to 1.5e-6 and cost 3.5 times as much). ``ball_speed`` comes from a smoothed
+finite difference of the ball position; its std follows from the position noise and the
+smoothing. A global per-variable calibration factor, the median ratio of the actual second
+differences to the predicted noise (`learner.observe.noise_scale.robust_noise_std` with a
+reference), absorbs what the first-order model misses.
 """
 
 from __future__ import annotations
@@ -89,6 +89,47 @@ result against central finite differences through `learner.observe.features.rela
 a feature changed there without its relation here fails."""
 
 
+_ROLES = ("ball", "subject", "receiver", "goal", "own_goal")
+"""The objects a relation names, in the order of the columns below."""
+_TERMS = max(len(terms) for terms in _RELATIONS.values())
+_PLACES = max(len({r for term in terms for r in term[1:3]}) for terms in _RELATIONS.values())
+
+
+def _relation_tables() -> dict[str, np.ndarray]:
+    """`_RELATIONS` as arrays over the relational features (term j of feature f, padded), so
+    that every feature's derivatives are one array operation per term and per object it names.
+    Each feature keeps its objects in the order its terms name them (``places``): the variance
+    is summed in that order, the same floating-point sums as one feature at a time."""
+    names = FEATURES[:_RELATIONAL]
+    shape = (_TERMS, len(names))
+    tables = {
+        "present": np.zeros(shape, bool),
+        "distance": np.zeros(shape, bool),
+        "to": np.zeros(shape, int),
+        "origin": np.zeros(shape, int),
+        "sign": np.zeros(shape),
+        "to_place": np.zeros(shape, int),
+        "origin_place": np.zeros(shape, int),
+        "places": np.full((_PLACES, len(names)), -1),
+        "turn": np.zeros(len(names)),
+    }
+    for f, name in enumerate(names):
+        places = list(dict.fromkeys(r for term in _RELATIONS[name] for r in term[1:3]))
+        tables["places"][: len(places), f] = [_ROLES.index(r) for r in places]
+        for j, (kind, to, origin, sign) in enumerate(_RELATIONS[name]):
+            tables["present"][j, f] = True
+            tables["distance"][j, f] = kind == "distance"
+            tables["to"][j, f], tables["origin"][j, f] = _ROLES.index(to), _ROLES.index(origin)
+            tables["sign"][j, f] = sign
+            tables["to_place"][j, f] = places.index(to)
+            tables["origin_place"][j, f] = places.index(origin)
+            tables["turn"][f] -= sign if kind == "bearing" else 0.0
+    return tables
+
+
+_TABLES = _relation_tables()
+
+
 def feature_noise_std(
     observations: np.ndarray,
     camera: CameraNoise,
@@ -103,44 +144,47 @@ def feature_noise_std(
     First-order propagation with exact derivatives: an object seen at centre X = (d + offset)
     e^(i b) moves by e^(i b) per metre of distance reading and by i X per radian of bearing; a
     distance |P - Q| changes by Re(conj(w) dw) / |w| and a bearing arg(w) by Im(dw / w), with
-    w = P - Q; the subject's heading reading turns every bearing by -1 per radian."""
+    w = P - Q; the subject's heading reading turns every bearing by -1 per radian. All features
+    at once (`_TABLES`): the watcher calls this on every sample."""
     geometry = geometry or Geometry()
     obs = np.asarray(observations, dtype=float)
     if obs.ndim != 2:
         raise ValueError(f"observations must be (T, D), got shape {obs.shape}")
-    get = observation_layout("observer").decode(obs)
+    layout = observation_layout("observer")
+    if obs.shape[1] != layout.size:
+        raise ValueError(f"expected a vector of length {layout.size}, got shape {obs.shape}")
     r, rb = geometry.robot_radius, geometry.ball_radius
-    centre, moves = {}, {}  # per object: centre, and (shift per unit reading, reading std) pairs
-    for role, obj, offset in (
-        ("ball", "ball", r + rb),
-        ("subject", subject, 2 * r),
-        ("receiver", receiver, 2 * r),
-        ("goal", "opponent_goal", r),
-        ("own_goal", "own_goal", r),
-    ):
-        distance = get[f"{obj}.distance"] + offset
-        z = distance * np.exp(1j * get[f"{obj}.bearing"])
-        centre[role] = np.where(get[f"{obj}.visible"] > 0.5, z, np.nan + 0j)
-        moves[role] = (
-            (z / distance, camera.distance + camera.distance_per_m * distance),
-            (1j * z, camera.bearing + camera.bearing_per_m * distance),
-        )
+    objects = ("ball", subject, receiver, "opponent_goal", "own_goal")
+    offset = np.array([r + rb, 2 * r, 2 * r, r, r])
+    column = [[layout.index(f"{obj}.{k}") for obj in objects] for k in ("distance", "bearing")]
+    distance = obs[:, column[0]] + offset  # (T, objects)
+    z = distance * np.exp(1j * obs[:, column[1]])
+    visible = obs[:, [layout.index(f"{obj}.visible") for obj in objects]] > 0.5
+    centre = np.where(visible, z, np.nan + 0j)
+    # per object, (shift per unit reading, reading std) of its distance and its bearing reading
+    moves = (
+        (z / distance, camera.distance + camera.distance_per_m * distance),
+        (1j * z, camera.bearing + camera.bearing_per_m * distance),
+    )
+    t = _TABLES
+    features = np.arange(_RELATIONAL)
+    gradient = np.zeros((len(obs), _RELATIONAL, _PLACES), dtype=complex)
+    for j in range(_TERMS):
+        w = centre[:, t["to"][j]] - centre[:, t["origin"][j]]
+        with np.errstate(invalid="ignore", divide="ignore"):  # unseen: NaN, as the feature
+            g = np.where(t["distance"][j], w / np.abs(w), 1j * w / np.abs(w) ** 2)
+        signed = np.where(t["present"][j], t["sign"][j] * g, 0j)
+        gradient[:, features, t["to_place"][j]] += signed
+        gradient[:, features, t["origin_place"][j]] -= signed
+    variance = np.broadcast_to((t["turn"] * camera.heading) ** 2, (len(obs), _RELATIONAL))
+    for p in range(_PLACES):
+        role = np.maximum(t["places"][p], 0)
+        named = t["places"][p] >= 0
+        for shift, std in moves:
+            term = (np.real(np.conj(gradient[:, :, p]) * shift[:, role]) * std[:, role]) ** 2
+            variance = variance + np.where(named, term, 0.0)
     out = np.empty((len(obs), len(FEATURES)))
-    for col, name in enumerate(FEATURES[:_RELATIONAL]):
-        gradient = {role: 0j for term in _RELATIONS[name] for role in term[1:3]}
-        turn = 0.0  # derivative with respect to the subject's heading reading
-        for kind, to, origin, sign in _RELATIONS[name]:
-            w = centre[to] - centre[origin]
-            with np.errstate(invalid="ignore", divide="ignore"):  # unseen: NaN, as the feature
-                g = w / np.abs(w) if kind == "distance" else 1j * w / np.abs(w) ** 2
-            gradient[to] = gradient[to] + sign * g
-            gradient[origin] = gradient[origin] - sign * g
-            turn -= sign if kind == "bearing" else 0.0
-        variance = (turn * camera.heading) ** 2
-        for role, g in gradient.items():
-            for shift, std in moves[role]:
-                variance = variance + (np.real(np.conj(g) * shift) * std) ** 2
-        out[:, col] = np.sqrt(variance)
+    out[:, :_RELATIONAL] = np.sqrt(variance)
     out[:, -1] = _ball_speed_std(obs, camera, geometry, smoothing)
     return out
 
