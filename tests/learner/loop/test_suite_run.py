@@ -1,7 +1,9 @@
 """The loop over the whole behaviour suite in one run (short profile: 12 demonstrations per
 behaviour, tiny budgets): every behaviour is watched with everything learned before it, only
 its new modules are trained, and it is integrated (with the behaviours before it whose result
-its demonstrations entered as options) and reported."""
+its demonstrations entered as options) and reported. What is checked is the repertoire's
+growth, not success, so the budgets are below even `--quick`'s (231 s -> 119 s alone, the
+same modules discovered)."""
 
 from __future__ import annotations
 
@@ -11,11 +13,19 @@ from learner.cli import main
 from learner.loop import RunConfig, RunFolder
 
 SUITE = ("pass", "shoot", "receive", "avoid", "mark", "clear")
+TRIALS = 5
+TINY = {
+    "eval_trials": TRIALS,
+    "dqn.frames": 1000,
+    "hierarchy.episodes": 8,
+    "hierarchy.episode_time_limit": 8,
+}
 
 
 def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
     out = tmp_path / "suite"
     argv = ["run", "--quick", "--no-media", "--behaviors", ",".join(SUITE), "--out", str(out)]
+    argv += [arg for key, value in TINY.items() for arg in ("--set", f"{key}={value}")]
     assert main(argv) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert list(summary["behaviors"]) == list(SUITE)
@@ -29,7 +39,7 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
         if learned:
             share = found["attention_share"]
             assert share is None or 0 <= share["after"] <= share["before"] <= 1
-        assert entry["hierarchy"]["episodes"] == RunConfig.quick().eval_trials, behavior
+        assert entry["hierarchy"]["episodes"] == TRIALS, behavior
         assert entry["training_env_steps"] > 0
         entered = found["behaviors_entered"]
         assert list(entered) == [b.upper() for b in SUITE[:index]], behavior
