@@ -40,11 +40,11 @@ class DiscoveryConfig:
     smaller_within: float = 0.1
     """A space with fewer variables wins when it scores at least (1 - this) x the best."""
     arbitrary_share: float = 0.5
-    """A variable of the chosen space has role ``any`` when, among the arrivals in the goal in
-    every other variable, fewer than this share are in its own goal range (it could be
-    anything); otherwise ``reach`` when at least this share of the goal's arrivals moved it on
-    the way in, else ``keep`` (held there all along, as the turn keeps the ball at the
-    kicker)."""
+    """A variable of the chosen space has role ``any`` when, of the demonstrations that arrived
+    in the goal in every other variable, fewer than this share arrived in its own goal range
+    too (it could be anything); otherwise ``reach`` when at least this share of the goal's
+    arrivals moved it on the way in, else ``keep`` (held there all along, as the turn keeps the
+    ball at the kicker)."""
     keep_noise: float = 2.0
     """A variable outside the chosen space joins the goal when the demonstrations all end the
     segment at one value of it, up to the observer's noise: the spread of the demonstrations'

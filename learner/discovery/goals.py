@@ -153,18 +153,23 @@ def _role_in_space(
 ) -> str:
     """``reach`` when the demonstrations changed the variable on the way into the goal, ``keep``
     when they held it all along at one value they share, ``any`` when it could be anything
-    there: neither, or, among the arrivals in the goal in every *other* variable of the space,
-    it lands in its own goal range less often than `arbitrary_share`."""
+    there: neither, or, of the demonstrations that arrived in the goal in every *other* variable
+    of the space, fewer than `arbitrary_share` did so with this one in its own goal range too.
+    Demonstrations, not arrivals, are counted: one that reaches the others' goal twice, once
+    away from this variable's goal and once at it (a passer lined up at a spot behind the
+    ball, then at the ball), still reaches it."""
     col = feature_index(name)
     if len(region.space) > 1:
         others = reached.copy()
         for other in region.space:
             if other != name:
                 others &= region.variable_contains(other, data.features[:, feature_index(other)])
-        values = data.features[others, col]
-        values = values[np.isfinite(values)]  # an unseen value is no vote either way
-        inside = region.variable_contains(name, values)
-        if values.size and float(np.mean(inside)) < config.arbitrary_share:
+        seen = others & np.isfinite(data.features[:, col])  # an unseen value is no vote
+        inside = seen.copy()
+        inside[seen] = region.variable_contains(name, data.features[seen, col])
+        voters = np.unique(data.episode[seen])
+        landed = np.unique(data.episode[inside])
+        if voters.size and landed.size < config.arbitrary_share * voters.size:
             return "any"
     if _moved(col, data, at_goal, config):
         return "reach"

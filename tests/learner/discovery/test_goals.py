@@ -111,3 +111,56 @@ def test_a_direction_held_all_along_joins_the_goal() -> None:
     goals = {v.name: v for v in contact.variables}
     for name in ("ball_angle", "goal_angle"):
         assert not goals[name].arbitrary and abs(goals[name].centre) < 0.1, name
+
+
+class SpotThenStepPasser:
+    """Walks to a spot 0.7-0.9 m behind the ball on the line from the receiver, facing the
+    receiver, steps onto the ball and kicks at once (the shape of a user's passer whose contact
+    lost its ball distance to the spot's arrivals, lined up as well: docs/method.md section 8)."""
+
+    phases = ("align", "step", "done")
+
+    def __init__(self, agent: str = "passer"):
+        layout = observation_layout(agent)
+        names = ("ball.distance", "ball.bearing", "receiver.distance", "receiver.bearing")
+        self.columns = [layout.index(n) for n in names]
+        self.phase = "align"
+
+    def reset(self, seed=None):
+        self.phase, self.behind = "align", np.random.default_rng(seed).uniform(0.7, 0.9)
+
+    def act(self, observation):
+        gap, bearing, mate_gap, mate_bearing = observation[self.columns]
+        if self.phase == "done":
+            return np.zeros(4)
+        ball = (gap + 0.36) * np.exp(1j * bearing)
+        line = ball - (mate_gap + 0.5) * np.exp(1j * mate_bearing)
+        aim = float(np.angle(-line))
+        if self.phase == "align":
+            spot = ball + self.behind * line / abs(line)
+            if abs(spot) < 0.08 and abs(aim) < 0.08:
+                self.phase = "step"
+            v = min(1.0, 0.15 + 0.6 * abs(spot)) * spot / max(abs(spot), 1e-6)
+            return np.array([v.real, v.imag, np.clip(2 * aim, -1, 1), 0.0])
+        if gap < 0.05:
+            self.phase = "done"
+            return np.array([0.0, 0.0, 0.0, np.clip(0.25 + 0.07 * abs(line), 0.3, 1.0)])
+        v = 0.3 * ball / abs(ball)
+        return np.array([v.real, v.imag, np.clip(2 * bearing, -1, 1), 0.0])
+
+
+def test_a_contact_lined_up_after_a_lined_up_spot_keeps_its_ball_distance() -> None:
+    """Every demonstration lines up twice, at the spot and at the ball, and the spot's arrivals
+    outnumber the contact's: counted per arrival, fewer than half of the lined-up ones are at the
+    ball and the ball's distance was made arbitrary; counted per demonstration, every one that
+    lined up reached the ball too, and the module ends at the ball."""
+    data = record("pass", 41, seed=7746, demonstrator=SpotThenStepPasser())
+    traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
+    specs = discover(traces, RunConfig().watch, CONFIG, [], "pass").specs
+    lined_up = [s for s in specs if "ball_receiver_angle" in s.variable_names]
+    contact = [
+        {v.name: v for v in s.variables}["ball_distance"]
+        for s in lined_up
+        if "ball_distance" in s.variable_names
+    ]
+    assert any(not g.arbitrary and abs(g.centre) < 0.1 for g in contact), specs
