@@ -135,7 +135,7 @@ def locate_spaces(
     ``members[r]`` (R, P bool, at least one each)."""
     columns = _EpisodeColumns(np.asarray(episodes))
     used = np.unique(slots[slots >= 0])
-    box = _best_boxes(names, values, noise, columns, slots, members)
+    box = _best_boxes(names, values, noise, columns, slots, members, used)
     centre = np.zeros(slots.shape)
     half = np.zeros(slots.shape)
     arrived = members.copy()
@@ -145,10 +145,8 @@ def locate_spaces(
         known = box[r] & np.isfinite(noise[None, :, c])
         typical = np.nan_to_num(_masked_median(noise[:, c], known), nan=0.0)
         half[r, k] = resolution(names[c], centre[r, k], typical)
-        arrived[r] &= (
-            np.abs(difference(names[c], values[None, :, c], centre[r, k, None]))
-            <= (half[r, k, None])
-        )
+        distance = np.abs(difference(names[c], values[None, :, c], centre[r, k, None]))
+        arrived[r] &= distance <= half[r, k, None]
     found = columns.distinct(arrived)
     out = []
     for r, row in enumerate(slots):
@@ -173,13 +171,15 @@ def _best_boxes(
     columns: _EpisodeColumns,
     slots: np.ndarray,
     members: np.ndarray,
+    used: np.ndarray,
 ) -> np.ndarray:
-    """(R, P) bool: the points inside each space's best box (`locate_spaces`'s arguments)."""
+    """(R, P) bool: the points inside each space's best box (`locate_spaces`'s arguments;
+    `used`, the columns any space has)."""
     # per column, the points j in the one-resolution box around point i, as packed bits; the
     # last entry (slot -1) holds every point
     near = np.zeros((len(names) + 1, len(values), columns.n_bytes), dtype=np.uint8)
     near[-1] = 0xFF
-    for c in np.unique(slots[slots >= 0]):
+    for c in used:
         width = resolution(names[c], values[:, c], noise[:, c])[:, None]
         near[c] = columns.pack(
             np.abs(difference(names[c], values[None, :, c], values[:, c, None])) <= width

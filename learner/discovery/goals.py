@@ -165,8 +165,7 @@ def _role_in_space(
             if other != name:
                 others &= region.variable_contains(other, data.features[:, feature_index(other)])
         seen = others & np.isfinite(data.features[:, col])  # an unseen value is no vote
-        inside = seen.copy()
-        inside[seen] = region.variable_contains(name, data.features[seen, col])
+        inside = seen & region.variable_contains(name, data.features[:, col])
         voters = np.unique(data.episode[seen])
         landed = np.unique(data.episode[inside])
         if voters.size and landed.size < config.arbitrary_share * voters.size:
