@@ -50,8 +50,9 @@ def _cli(argv: list[str]) -> None:
 def measure(behavior: str, style: list[str], seed: int, root: Path) -> dict:
     tag = f"{behavior}-{'-'.join(style[1::2])}-{seed}"
     demos, found = root / f"{tag}.npz", root / tag
-    argv = ["observe", "--behavior", behavior, "--episodes", "41", "--seed", str(seed)]
-    _cli([*argv, *style, "--out", str(demos)])
+    if not demos.exists():  # a kept recording is reused: the re-run measures discovery alone
+        argv = ["observe", "--behavior", behavior, "--episodes", "41", "--seed", str(seed)]
+        _cli([*argv, *style, "--out", str(demos)])
     _cli(["discover", str(demos), "--out", str(found)])
     report = json.loads((found / "discovery.json").read_text())
     score = report["score"]
@@ -69,7 +70,9 @@ def main() -> None:
     parser.add_argument("--seeds", default="101-105", help="a range a-b or a list a,b,c")
     parser.add_argument("--strengths", default="0.5", help="imperfect strengths, a list a,b")
     parser.add_argument("--behaviors", default=",".join(BEHAVIORS))
-    parser.add_argument("--keep", type=Path, help="keep the recordings and outputs here")
+    parser.add_argument(
+        "--keep", type=Path, help="keep the recordings and outputs here (a re-run reuses them)"
+    )
     args = parser.parse_args()
     seeds = parse_seeds(args.seeds)
     styles = [["--style", "scripted"]] + [

@@ -153,15 +153,22 @@ class EpisodeTrace:
         return take_offs(self.features, self.kicks, config.motion, config.kick_gap)
 
     def after_kick(self, config: WatchConfig) -> np.ndarray:
-        """(T,) the attention window that follows a kick, from just after its take-off
-        (`take_offs`) to one attention window after the kick is recognised: the ball is in
-        flight and the kicker comes to rest, consequences of the innate primitive rather than
-        a sub-behaviour."""
+        """(T,) what follows a kick until the demonstrator acts again: from just after its
+        take-off (`take_offs`) to at least one attention window after the kick is recognised,
+        and on until the demonstrator moves or turns over a motion window wholly after the
+        take-off, or its next take-off. The ball rolls on, reaches a teammate, and the kicker
+        comes to rest: consequences of the innate primitive rather than a sub-behaviour (the
+        trailing motion cue and the acting dilation would otherwise count up to two motion
+        windows of the roll as acting, and a ball reaching its receiver became a module)."""
         out = np.zeros(len(self), dtype=bool)
-        for start, t in zip(
-            np.flatnonzero(self.take_offs(config)) + 1, np.flatnonzero(self.kicks), strict=True
+        take_offs = np.append(np.flatnonzero(self.take_offs(config)), len(self))
+        for take_off, kick, following in zip(
+            take_offs[:-1], np.flatnonzero(self.kicks), take_offs[1:], strict=True
         ):
-            out[start : t + config.attention.window + 1] = True
+            fresh = take_off + config.motion.window + 1  # its motion window starts after it
+            moves = np.flatnonzero(self.moving[fresh:following])
+            again = fresh + moves[0] if moves.size else following
+            out[take_off + 1 : max(kick + config.attention.window + 1, again)] = True
         return out
 
     def goal_entries(self, modules: list[ValueModule], config: WatchConfig) -> np.ndarray:

@@ -149,14 +149,19 @@ class SpotThenStepPasser:
         return np.array([v.real, v.imag, np.clip(2 * bearing, -1, 1), 0.0])
 
 
-def test_a_contact_lined_up_after_a_lined_up_spot_keeps_its_ball_distance() -> None:
+@pytest.fixture(scope="module")
+def spot_then_step():
+    """41 passes of `SpotThenStepPasser` (seed 7746), watched."""
+    data = record("pass", 41, seed=7746, demonstrator=SpotThenStepPasser())
+    return watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
+
+
+def test_a_contact_lined_up_after_a_lined_up_spot_keeps_its_ball_distance(spot_then_step) -> None:
     """Every demonstration lines up twice, at the spot and at the ball, and the spot's arrivals
     outnumber the contact's: counted per arrival, fewer than half of the lined-up ones are at the
     ball and the ball's distance was made arbitrary; counted per demonstration, every one that
     lined up reached the ball too, and the module ends at the ball."""
-    data = record("pass", 41, seed=7746, demonstrator=SpotThenStepPasser())
-    traces = watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
-    specs = discover(traces, RunConfig().watch, CONFIG, [], "pass").specs
+    specs = discover(spot_then_step, RunConfig().watch, CONFIG, [], "pass").specs
     lined_up = [s for s in specs if "ball_receiver_angle" in s.variable_names]
     contact = [
         {v.name: v for v in s.variables}["ball_distance"]
@@ -164,3 +169,17 @@ def test_a_contact_lined_up_after_a_lined_up_spot_keeps_its_ball_distance() -> N
         if "ball_distance" in s.variable_names
     ]
     assert any(not g.arbitrary and abs(g.centre) < 0.1 for g in contact), specs
+
+
+def test_nothing_after_the_kick_is_remarkable_while_the_kicker_stands(spot_then_step) -> None:
+    """This passer stands still after its kick while the ball rolls to the receiver: the roll
+    and its arrival are the kick's consequences, so no sample after a take-off is remarkable
+    (before the after-kick window lasted until the kicker moved again, the trailing motion cue
+    still counted 25 samples of the roll in these 41 passes as acting and remarkable; one
+    blip of the motion cue 31 samples after a kick marks nothing)."""
+    watch = RunConfig().watch
+    kicked = [t for t in spot_then_step if t.kicks.any()]
+    assert len(kicked) >= 30  # 36 measured; the others' kick is hidden behind the kicker
+    for trace in kicked:
+        take_off = np.flatnonzero(trace.take_offs(watch))[0]
+        assert not trace.remarkable([], watch)[take_off + 1 :].any()

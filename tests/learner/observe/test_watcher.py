@@ -267,3 +267,29 @@ def test_goal_entries_need_a_whole_hold_outside_before() -> None:
     assert np.flatnonzero(entries).tolist() == [3 * hold]
     arrivals = trace.arrivals([spec], WatchConfig())
     assert np.flatnonzero(arrivals).tolist() == list(range(3 * hold, 4 * hold + 1))
+
+
+def test_the_after_kick_window_lasts_until_the_kicker_moves_again() -> None:
+    """From the take-off, at least one attention window after the kick, and on until the kicker's
+    motion cue fires over a motion window wholly after the take-off (the trailing cue that still
+    reports the approach does not end it); a kicker that never stops keeps the attention
+    window alone."""
+    from learner.observe.watcher import EpisodeTrace
+
+    n, kick, k = 120, 40, CONFIG.motion.window
+    features = np.full((n, len(FEATURES)), np.nan)
+    distance = np.full(n, 2.0)
+    distance[:kick] = 0.05  # the ball at the kicker until the kick launches it
+    features[:, FEATURES.index("ball_distance")] = distance
+    kicks = np.zeros(n, dtype=bool)
+    kicks[kick] = True
+    zeros = np.zeros(n)
+    take_off = kick - 1
+    stands = np.zeros(n, dtype=bool)
+    stands[: kick + k - 2] = True  # the trailing cue still reports the approach
+    stands[90:] = True  # moves again
+    trace = EpisodeTrace(features, features, features, zeros, stands, kicks)
+    assert np.flatnonzero(trace.after_kick(CONFIG)).tolist() == list(range(take_off + 1, 90))
+    runs_on = EpisodeTrace(features, features, features, zeros, np.ones(n, dtype=bool), kicks)
+    window = list(range(take_off + 1, kick + CONFIG.attention.window + 1))
+    assert np.flatnonzero(runs_on.after_kick(CONFIG)).tolist() == window
