@@ -50,6 +50,7 @@ bench: $(BENCH_VENV)/.installed
 	$(BENCH_VENV)/bin/python bench/module_training.py
 	$(BENCH_VENV)/bin/python bench/flat_baseline.py
 	$(BENCH_VENV)/bin/python bench/reuse.py
+	$(BENCH_VENV)/bin/python bench/option_state.py
 	$(BENCH_VENV)/bin/python bench/two_cores.py --loop
 
 clean:

@@ -63,32 +63,79 @@ class OptionSet:
             + input_size(self.result)
         )
 
-    def state(self, features: np.ndarray, kick_available: bool) -> np.ndarray:
+    def state(
+        self, features: np.ndarray, kick_available: bool, shared: Evaluations | None = None
+    ) -> np.ndarray:
         """Every module's value (squashed by tanh) and goal flag, every behaviour's best option
         value and result flag, then the encoded variables of every module, of every behaviour's
-        result and of this result. `features` are the observer's own (F,) variables."""
+        result and of this result. `features` are the observer's own (F,) variables. `shared`
+        holds what was computed at these features already (`Evaluations`)."""
         f = features[None]
+        shared = Evaluations() if shared is None else shared
         parts = []
         for m in self.modules:
-            v = m.value(f)[0]
-            parts += [math.tanh(0.0 if np.isnan(v) else v), float(m.in_goal(f)[0])]
+            v = shared.value(m, f)
+            parts += [math.tanh(0.0 if np.isnan(v) else v), float(shared.in_goal(m, f))]
         for b in self.behaviors:
-            parts += [math.tanh(b.value(features, kick_available)), float(b.in_goal(features))]
-        parts += [x for m in self.modules for x in encode(m.spec, f)[0]]
-        parts += [x for b in self.behaviors for x in encode(b.result, f)[0]]
-        parts += list(encode(self.result, f)[0])
+            value = b.value(features, kick_available, shared)
+            parts += [math.tanh(value), float(shared.holds(b.result, f))]
+        parts += [x for m in self.modules for x in shared.encoded(m.spec, f)]
+        parts += [x for b in self.behaviors for x in shared.encoded(b.result, f)]
+        parts += list(shared.encoded(self.result, f))
         return np.asarray(parts, dtype=np.float32)
 
-    def mask(self, features: np.ndarray, kick_available: bool) -> np.ndarray:
+    def mask(
+        self, features: np.ndarray, kick_available: bool, shared: Evaluations | None = None
+    ) -> np.ndarray:
         """(len,) bool initiation sets: a module unless its goal holds, a behaviour unless its
         result holds, a kick when `kick_available`; every option when none of them may start."""
         f = features[None]
+        shared = Evaluations() if shared is None else shared
         mask = np.array(
-            [not bool(m.in_goal(f)[0]) for m in self.modules]
-            + [not b.in_goal(features) for b in self.behaviors]
+            [not shared.in_goal(m, f) for m in self.modules]
+            + [not shared.holds(b.result, f) for b in self.behaviors]
             + [kick_available] * len(self.kick_powers)
         )
         return mask if mask.any() else np.ones_like(mask)
+
+
+class Evaluations(dict):
+    """What one feature vector's state is made of, each computed once: a behaviour's options
+    are modules and earlier behaviours, whose options are the same modules and earlier
+    behaviours again, so without sharing a state over k nested behaviours evaluates every module
+    up to 2^k times. A module is the key of its value and goal test (a repertoire's hierarchies
+    share its module objects), a spec's variables the key of what depends on them alone (its
+    encoding, a result's test), and a behaviour's name the key of its option values (a
+    behaviour loaded as an option of two others is two equal objects; names are unique in a
+    repertoire)."""
+
+    def value(self, module: BehaviorModule, f: np.ndarray) -> float:
+        """`module`'s value at the (1, F) features `f`."""
+        key = ("value", module)
+        if key not in self:
+            self[key] = float(module.value(f)[0])
+        return self[key]
+
+    def in_goal(self, module: BehaviorModule, f: np.ndarray) -> bool:
+        """Whether `module`'s goal holds at the (1, F) features `f`."""
+        key = ("in_goal", module)
+        if key not in self:
+            self[key] = bool(module.in_goal(f)[0])
+        return self[key]
+
+    def holds(self, result: ModuleSpec, f: np.ndarray) -> bool:
+        """Whether a behaviour's `result` region holds at the (1, F) features `f`."""
+        key = ("holds", result.variables)
+        if key not in self:
+            self[key] = bool(result.in_goal(f)[0])
+        return self[key]
+
+    def encoded(self, spec: ModuleSpec, f: np.ndarray) -> np.ndarray:
+        """`encode` of `spec`'s variables at the (1, F) features `f`."""
+        key = ("encoded", spec.variables)
+        if key not in self:
+            self[key] = encode(spec, f)[0]
+        return self[key]
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,16 +154,26 @@ class LearnedBehavior:
         """Its result region holds: the behaviour is done."""
         return bool(self.options.result.in_goal(features[None])[0])
 
-    def _q(self, features: np.ndarray, kick_available: bool) -> np.ndarray:
-        state = self.options.state(features, kick_available)
-        with torch.no_grad():
-            q = self.network(torch.from_numpy(state[None]))[0].numpy()
-        return np.where(self.options.mask(features, kick_available), q, -np.inf)
+    def _q(
+        self, features: np.ndarray, kick_available: bool, shared: Evaluations | None = None
+    ) -> np.ndarray:
+        shared = Evaluations() if shared is None else shared
+        key = ("behavior", self.name, kick_available)
+        if key not in shared:
+            state = self.options.state(features, kick_available, shared)
+            with torch.no_grad():
+                q = self.network(torch.from_numpy(state[None]))[0].numpy()
+            shared[key] = np.where(self.options.mask(features, kick_available, shared), q, -np.inf)
+        return shared[key]
 
-    def choose(self, features: np.ndarray, kick_available: bool) -> int:
+    def choose(
+        self, features: np.ndarray, kick_available: bool, shared: Evaluations | None = None
+    ) -> int:
         """Its greedy option among those that may start."""
-        return int(np.argmax(self._q(features, kick_available)))
+        return int(np.argmax(self._q(features, kick_available, shared)))
 
-    def value(self, features: np.ndarray, kick_available: bool) -> float:
+    def value(
+        self, features: np.ndarray, kick_available: bool, shared: Evaluations | None = None
+    ) -> float:
         """Its best option value (the return it expects from here)."""
-        return float(np.max(self._q(features, kick_available)))
+        return float(np.max(self._q(features, kick_available, shared)))

@@ -39,7 +39,7 @@ import numpy as np
 
 from learner.act.dqn import DQNConfig
 from learner.act.modules import BehaviorModule
-from learner.act.option_set import LearnedBehavior, OptionSet
+from learner.act.option_set import Evaluations, LearnedBehavior, OptionSet
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
 from learner.discovery.spec import ModuleSpec
 from learner.observe.features import relational_features
@@ -150,6 +150,7 @@ class OptionsTask:
         self.frames: list[np.ndarray] = []
         self.render_mode = render_mode
         self._own_for: np.ndarray | None = None  # the observation `_own` was computed from
+        self._evaluations = Evaluations()  # what the state at `_own` is made of, so far
 
     def __reduce__(self):
         """Pickled as what it is built from (a fresh world on the other side: the second core's
@@ -183,10 +184,12 @@ class OptionsTask:
         if self._own_for is not self._obs:
             relational = relational_features(self._obs[None], None, "receiver", agent="observer")
             self._own, self._own_for = np.append(relational[0], np.nan), self._obs
+            self._evaluations = Evaluations()
         return self._own
 
     def state(self) -> np.ndarray:
-        return self.options.state(self._features(), self._kick_available())
+        f = self._features()
+        return self.options.state(f, self._kick_available(), self._evaluations)
 
     # ---------------------------------------------------------------------------------- reset
     def reset(self, seed: int) -> np.ndarray:
@@ -291,7 +294,7 @@ class OptionsTask:
             f = self._features()
             if behavior.in_goal(f):
                 break
-            choice = behavior.choose(f, self._kick_available())
+            choice = behavior.choose(f, self._kick_available(), self._evaluations)
             r, d, k, over = self._run(*behavior.options.kind(choice))
             reward, discount, decisions = reward + discount * r, discount * d, decisions + k
         if decisions == 0:  # its result already holds: stand still one decision
@@ -321,7 +324,8 @@ class OptionsTask:
         (`learner.act.option_set.OptionSet.mask`): a module unless its goal already holds (it
         would terminate at once), a behaviour unless its result holds, a kick when the ball is
         within 0.3 m ahead. At least one option is always available."""
-        return self.options.mask(self._features(), self._kick_available())
+        f = self._features()
+        return self.options.mask(f, self._kick_available(), self._evaluations)
 
     def _kick_available(self) -> bool:
         """The kick's initiation set: the ball seen within 0.3 m ahead (within 30 degrees)."""

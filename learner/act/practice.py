@@ -96,8 +96,16 @@ def potential(
             continue
         excess = np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0)
         rate = robot.max_turn_rate if v.name in ANGULAR else robot.max_speed
-        seconds += np.nan_to_num(excess / rate, nan=0.0)
+        seconds += _nan_to_zero(excess / rate)
     return -shaping * seconds
+
+
+def _nan_to_zero(x: np.ndarray) -> np.ndarray:
+    """`x` (a fresh array, changed in place) with NaN as 0: what ``np.nan_to_num(x, nan=0.0)``
+    gives for the finite-or-NaN values features make, at a fraction of its cost on the one-row
+    arrays of every decision."""
+    x[np.isnan(x)] = 0.0
+    return x
 
 
 def needs_receiver(spec: ModuleSpec) -> bool:
@@ -121,7 +129,7 @@ def encode(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
             coarse.append(np.clip(e / v.scale, -5.0, 5.0))
         if not v.arbitrary:
             fine.append(np.tanh(e / (2.0 * v.tolerance)))
-    return np.nan_to_num(np.stack(coarse + fine, axis=1), nan=0.0).astype(np.float32)
+    return _nan_to_zero(np.stack(coarse + fine, axis=1)).astype(np.float32)
 
 
 def input_size(spec: ModuleSpec) -> int:
@@ -176,7 +184,7 @@ def module_inputs(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
             context.append(np.log1p(np.maximum(x, 0.0)))
     if not context:
         return encode(spec, f)
-    extra = np.nan_to_num(np.stack(context, axis=1), nan=0.0).astype(np.float32)
+    extra = _nan_to_zero(np.stack(context, axis=1)).astype(np.float32)
     return np.concatenate([encode(spec, f), extra], axis=1)
 
 

@@ -1,6 +1,7 @@
 """A behaviour learned before as an option of a later one: it runs its own greedy choices until
 its result holds, discounts as one SMDP step, drops out of the initiation set once its result
-holds, travels to the second core, and is stored and rebuilt with the hierarchy that uses it."""
+holds, travels to the second core, and is stored and rebuilt with the hierarchy that uses it; a
+state over nested behaviours evaluates each module once."""
 
 from __future__ import annotations
 
@@ -13,11 +14,12 @@ import torch
 
 from learner.act.hierarchy import Hierarchy, load_behavior, load_hierarchy, save_hierarchy
 from learner.act.modules import BehaviorModule, _mlp
-from learner.act.option_set import LearnedBehavior, OptionSet
+from learner.act.option_set import Evaluations, LearnedBehavior, OptionSet
 from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire, RepertoireError
 from learner.discovery.spec import ModuleSpec, VariableGoal
+from learner.observe.features import FEATURES
 from tests.learner.act.option_specs import APPROACH
 from tests.learner.act.option_specs import RESULT as SHOT
 
@@ -143,3 +145,60 @@ def test_a_damaged_record_of_behaviour_options_is_named(stored) -> None:
     path.write_text(json.dumps({**info, "state_size": info["state_size"] + 1}))
     with pytest.raises(RepertoireError, match="damaged"):
         load_hierarchy(repertoire, "SHOOT", list(task.modules), HierarchyConfig())
+
+
+class Counted(BehaviorModule):
+    """A module that counts its value evaluations."""
+
+    calls = 0
+
+    def value(self, features: np.ndarray) -> np.ndarray:
+        Counted.calls += 1
+        return super().value(features)
+
+
+class Unshared(Evaluations):
+    """What the state cost before sharing: every lookup misses."""
+
+    def __contains__(self, key: object) -> bool:
+        return False
+
+
+def _chain(depth: int) -> tuple[Counted, list[LearnedBehavior]]:
+    """`depth` behaviours, each with the module and every earlier behaviour as options."""
+    torch.manual_seed(0)
+    module = Counted(APPROACH, _mlp(APPROACH, (8,)))
+    chain: list[LearnedBehavior] = []
+    for k in range(depth):
+        options = OptionSet((module,), tuple(chain), AT_BALL, KICKS.kick_powers)
+        network = torch.nn.Linear(options.state_size(), len(options))
+        chain.append(LearnedBehavior(f"B{k}", network, options))
+    return module, chain
+
+
+def test_nested_behaviours_share_one_evaluation_of_each_module_per_state() -> None:
+    """Four behaviours deep, the state evaluates the module once (unshared: 2^4 = 16 times)
+    and is the unshared state to the bit."""
+    _, chain = _chain(5)
+    top = chain[-1].options
+    features = np.random.default_rng(0).uniform(-1.0, 2.0, len(FEATURES))
+    Counted.calls = 0
+    shared = top.state(features, True)
+    assert Counted.calls == 1
+    Counted.calls = 0
+    unshared = top.state(features, True, Unshared())
+    assert Counted.calls == 2**4
+    assert np.array_equal(shared, unshared)
+
+
+def test_a_task_evaluates_afresh_after_every_control_step() -> None:
+    """The task keeps one evaluation per observation: after a step its state is the state
+    computed from nothing at the new features."""
+    module, chain = _chain(2)
+    task = OptionsTask([module], SHOT, "shoot", KICKS, behaviors=chain)
+    _ball_one_metre_ahead(task)
+    before = task.state()
+    after, *_ = task.step(0)
+    fresh = task.options.state(task._features(), task._kick_available(), Evaluations())
+    assert np.array_equal(after, fresh) and not np.array_equal(before, after)
+    task.soccer.close()
