@@ -161,9 +161,9 @@ class EpisodeTrace:
         trailing motion cue and the acting dilation would otherwise count up to two motion
         windows of the roll as acting, and a ball reaching its receiver became a module)."""
         out = np.zeros(len(self), dtype=bool)
-        take_offs = np.append(np.flatnonzero(self.take_offs(config)), len(self))
+        launches = np.append(np.flatnonzero(self.take_offs(config)), len(self))
         for take_off, kick, following in zip(
-            take_offs[:-1], np.flatnonzero(self.kicks), take_offs[1:], strict=True
+            launches[:-1], np.flatnonzero(self.kicks), launches[1:], strict=True
         ):
             fresh = take_off + config.motion.window + 1  # its motion window starts after it
             moves = np.flatnonzero(self.moving[fresh:following])
