@@ -14,6 +14,10 @@ cannot flip them):
   inside a wide bin (a stand-off two metres from a teammate) is entered long before the
   arrival, but it settles at the arrival.
 
+A space with a ball variable takes no arrival after the demonstrator's kick until it has the ball
+within reach again (`EpisodeTrace.ball_released`): where the ball rolls meanwhile is the kick's
+doing, even when the kicker backs off or turns away and so acts again.
+
 The default counts an arrival by either test (`DiscoveryConfig.arrival`; docs/method.md section 6
 compares the three). `EpisodeBins` keeps one episode's masks; `WatchedSamples` concatenates them
 over the episodes watched so far.
@@ -33,6 +37,7 @@ from learner.observe.watcher import EpisodeTrace, WatchConfig
 from msl_env import wrap_angle
 
 _ANGULAR = np.array([name in ANGULAR for name in FEATURES])
+_BALL = np.array([name.startswith("ball_") for name in FEATURES], dtype=np.int64)
 
 SMOOTHING = 5
 """Samples of the trailing median the achievement test reads (one noisy sample cannot flip
@@ -141,6 +146,7 @@ class EpisodeBins:
             sizes = spaces.membership.sum(axis=0)
             arrived |= ((all_settled == sizes) & (any_moved > 0)).T
         self.countable &= arrived
+        self.countable[_BALL @ spaces.membership > 0] &= ~trace.ball_released(watch)
 
     def __len__(self) -> int:
         return len(self.features)

@@ -117,6 +117,19 @@ def take_offs(
     return out
 
 
+def ball_released(features: np.ndarray, take_off: np.ndarray, config: MotionConfig) -> np.ndarray:
+    """(T,) bool: from just after each take-off until the ball (last seen) is within `kick_reach`
+    of the demonstrator again: where the ball is, whatever the kicker does meanwhile, is the
+    kick's doing rather than the end of a sub-behaviour."""
+    with np.errstate(invalid="ignore"):
+        near = _last_seen_ball_distance(features) < config.kick_reach
+    out = np.zeros(len(features), dtype=bool)
+    for t in np.flatnonzero(take_off):
+        regained = np.flatnonzero(near[t + 1 :])
+        out[t + 1 : t + 1 + regained[0] if regained.size else len(features)] = True
+    return out
+
+
 def _last_seen_ball_distance(features: np.ndarray) -> np.ndarray:
     """(T,) the ball's distance where last seen (a ball hidden behind the kicker still counts as
     where it was); NaN before it was first seen."""

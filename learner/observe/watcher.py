@@ -48,6 +48,7 @@ from learner.observe.features import (
 from learner.observe.motion import (
     MotionConfig,
     acting_mask,
+    ball_released,
     kick_mask,
     motion_masks,
     rests,
@@ -151,6 +152,13 @@ class EpisodeTrace:
         """(T,) the last sample before each kick's impulse (`learner.observe.motion.take_offs`):
         the demonstrator invoked the innate kick there, so whatever it did before ended there."""
         return take_offs(self.features, self.kicks, config.motion, config.kick_gap)
+
+    def ball_released(self, config: WatchConfig) -> np.ndarray:
+        """(T,) from just after each take-off until the demonstrator has the ball within reach
+        again (`learner.observe.motion.ball_released`): a kicker that backs off or turns away
+        after its kick acts again, but the ball's roll to a teammate meanwhile is still the
+        kick's consequence."""
+        return ball_released(self.features, self.take_offs(config), config.motion)
 
     def after_kick(self, config: WatchConfig) -> np.ndarray:
         """(T,) what follows a kick until the demonstrator acts again: from just after its

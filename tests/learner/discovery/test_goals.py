@@ -12,6 +12,7 @@ from learner.discovery.goals import _implied_directions
 from learner.discovery.spec import VariableGoal
 from learner.loop import RunConfig
 from learner.observe import CameraNoise, WatchConfig, watch_set
+from learner.observe.suppression import value_traces
 from learner.report.table_one import matches
 from msl_env import observation_layout, wrap_angle
 
@@ -120,19 +121,21 @@ class SpotThenStepPasser:
 
     phases = ("align", "step", "done")
 
-    def __init__(self, agent: str = "passer"):
+    def __init__(self, agent: str = "passer", back_off: int = 0):
         layout = observation_layout(agent)
         names = ("ball.distance", "ball.bearing", "receiver.distance", "receiver.bearing")
         self.columns = [layout.index(n) for n in names]
-        self.phase = "align"
+        self.phase, self.back_off = "align", back_off
 
     def reset(self, seed=None):
         self.phase, self.behind = "align", np.random.default_rng(seed).uniform(0.7, 0.9)
+        self.backed = 0
 
     def act(self, observation):
         gap, bearing, mate_gap, mate_bearing = observation[self.columns]
         if self.phase == "done":
-            return np.zeros(4)
+            self.backed += 1  # backs off for `back_off` steps after its kick, then stands
+            return np.array([-0.3 * (self.backed <= self.back_off), 0.0, 0.0, 0.0])
         ball = (gap + 0.36) * np.exp(1j * bearing)
         line = ball - (mate_gap + 0.5) * np.exp(1j * mate_bearing)
         aim = float(np.angle(-line))
@@ -183,3 +186,29 @@ def test_nothing_after_the_kick_is_remarkable_while_the_kicker_stands(spot_then_
     for trace in kicked:
         take_off = np.flatnonzero(trace.take_offs(watch))[0]
         assert not trace.remarkable([], watch)[take_off + 1 :].any()
+
+
+@pytest.fixture(scope="module")
+def step_then_back_off():
+    """41 passes of `SpotThenStepPasser` backing off for half a second after its kick (seed
+    5120), watched."""
+    data = record("pass", 41, seed=5120, demonstrator=SpotThenStepPasser(back_off=10))
+    return watch_set([ep.observations for ep in data.episodes()], WatchConfig(), CameraNoise())
+
+
+def test_a_kicker_that_backs_off_gets_no_module_for_the_balls_roll(step_then_back_off) -> None:
+    """Backing off, the kicker acts again while its ball rolls to the receiver; every module
+    found must still end where the demonstrator was before its kick (reached at or before the
+    take-off in 80 % of the kicked demonstrations): the roll is the kick's doing until the
+    kicker has the ball within reach again (the ball's arrival at the receiver, reached in 0
+    of 38 before any take-off, was a module before)."""
+    watch = RunConfig().watch
+    specs = discover(step_then_back_off, watch, CONFIG, [], "pass").specs
+    kicked = [t for t in step_then_back_off if t.kicks.any()]
+    assert specs and len(kicked) >= 30  # 38 measured
+    for spec in specs:
+        before = [
+            value_traces([spec], t.features)[1][0][: np.flatnonzero(t.take_offs(watch))[0] + 1]
+            for t in kicked
+        ]
+        assert np.mean([b.any() for b in before]) >= 0.8, spec

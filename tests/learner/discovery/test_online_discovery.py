@@ -108,9 +108,11 @@ def test_a_decision_before_any_episode_is_refused() -> None:
 def test_a_later_decision_reuses_the_goals_located_from_unchanged_arrivals(
     traces, monkeypatch
 ) -> None:
-    """After one more pass many spaces have the arrivals they had: the decision locates only
-    the goals of spaces whose arrivals changed (measured: 684, against 1,274 for the decision
-    before it) and says what `discover` says (above)."""
+    """After one more pass that changes no round's choice, many spaces have the arrivals they
+    had: the decision locates only the goals of spaces whose arrivals changed (measured: 464,
+    against 1,263 for the decision before it) and says what `discover` says (above). A pass
+    that changes an earlier round's choice recounts the later rounds (the 12th here: 984 of
+    1,260)."""
     from learner.discovery import space_scores
 
     calls = []
@@ -119,10 +121,12 @@ def test_a_later_decision_reuses_the_goals_located_from_unchanged_arrivals(
         space_scores, "_located", lambda *args: calls.append(len(args[2])) or real(*args)
     )
     online = OnlineDiscovery(WATCH, DISCOVERY, [], "pass")
-    for trace in traces[:11]:
+    for trace in traces[:9]:
         online.add(trace)
-    online.result()
+    before = online.result()
     first = sum(calls)
-    online.add(traces[11])
-    online.result()
+    online.add(traces[9])
+    after = online.result()
+    spaces = [[s.provenance["space"] for s in r.specs] for r in (before, after)]
+    assert spaces[0] == spaces[1]
     assert 0 < sum(calls) - first < 0.75 * first

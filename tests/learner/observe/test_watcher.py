@@ -293,3 +293,27 @@ def test_the_after_kick_window_lasts_until_the_kicker_moves_again() -> None:
     runs_on = EpisodeTrace(features, features, features, zeros, np.ones(n, dtype=bool), kicks)
     window = list(range(take_off + 1, kick + CONFIG.attention.window + 1))
     assert np.flatnonzero(runs_on.after_kick(CONFIG)).tolist() == window
+
+
+def test_the_ball_stays_released_until_the_kicker_has_it_within_reach_again() -> None:
+    """From just after the take-off to the last sample before the ball (last seen, so a ball
+    hidden meanwhile counts as where it was) is within kick reach again; a ball never regained
+    stays released to the episode's end."""
+    from learner.observe.watcher import EpisodeTrace
+
+    n, kick = 100, 30
+    features = np.full((n, len(FEATURES)), np.nan)
+    distance = np.full(n, 2.0)
+    distance[:kick] = 0.05  # at the kicker until the kick
+    distance[60:65] = np.nan  # hidden on the way back
+    distance[70:] = 0.1  # regained
+    features[:, FEATURES.index("ball_distance")] = distance
+    kicks = np.zeros(n, dtype=bool)
+    kicks[kick] = True
+    zeros = np.zeros(n)
+    trace = EpisodeTrace(features, features, features, zeros, zeros > 0, kicks)
+    take_off = kick - 1
+    assert np.flatnonzero(trace.ball_released(CONFIG)).tolist() == list(range(take_off + 1, 70))
+    features[70:, FEATURES.index("ball_distance")] = 2.0
+    never = EpisodeTrace(features, features, features, zeros, zeros > 0, kicks)
+    assert np.flatnonzero(never.ball_released(CONFIG)).tolist() == list(range(take_off + 1, n))
