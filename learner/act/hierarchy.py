@@ -43,6 +43,9 @@ class HierarchyStats:
     stopped: bool = False
     """Training stopped before `HierarchyConfig.episodes`: a curve point and its confirmation
     reached `HierarchyConfig.stop_at`."""
+    never_reached: bool = False
+    """Training stopped at the end of its exploration because no attempt, explored or greedy,
+    had reached the result: without one reward there is nothing for the values to learn."""
 
 
 class Hierarchy:
@@ -92,7 +95,9 @@ class Hierarchy:
         `updates_per_episode` gradient steps; a learning-curve point (`eval_episodes` greedy
         attempts) every `eval_every` attempts and after the last, whose best weights are kept;
         with `HierarchyConfig.stop_at`, training ends at the first point that reaches it and
-        whose confirmation on further attempts reaches it too."""
+        whose confirmation on further attempts reaches it too. Training also ends when the
+        exploration is over (`eps_fraction` of the attempts) and no attempt has reached the
+        result (`HierarchyStats.never_reached`)."""
         from torchrl.data import Categorical, LazyTensorStorage, ReplayBuffer
 
         c = self.task.config
@@ -105,9 +110,11 @@ class Hierarchy:
         buffer = ReplayBuffer(storage=LazyTensorStorage(20_000), batch_size=c.batch_size)
         anneal = max(1, int(c.eps_fraction * c.episodes))
         best = BestWeights()
+        reached = False
         for episode in range(c.episodes):
             eps = c.eps_start + (c.eps_end - c.eps_start) * min(1.0, episode / anneal)
             transitions = self._attempt(rng, eps)
+            reached = reached or self.task.reached
             self.stats.env_steps += self.task.env_steps
             buffer.extend(_batch(transitions))
             if len(buffer) >= c.batch_size:
@@ -124,9 +131,11 @@ class Hierarchy:
                 )
                 self.stats.stopped = confirmed_stop(entry, c.stop_at, confirm)
                 best.offer(entry, self.network)
+                reached = reached or entry["result_reached"] > 0
             if on_episode is not None:
                 on_episode(episode)
-            if self.stats.stopped:
+            self.stats.never_reached = episode + 1 >= anneal and not reached
+            if self.stats.stopped or self.stats.never_reached:
                 break
         if not self.stats.stopped:  # a stop keeps the confirmed weights it stopped at
             best.restore(self.network)  # else the best evaluated ones

@@ -57,6 +57,10 @@ NO_RESULT = (
     "no result was inferred: the demonstrations' final states share nothing that the rest of "
     "the trajectories lack, so there is nothing for a hierarchy to reproduce"
 )
+NEVER_REACHED = (
+    "no attempt reached the inferred result by the end of the exploration, so training stopped "
+    "there: without one reward there is nothing for the hierarchy's values to learn"
+)
 
 
 def _bar(total: int, desc: str, position: int = 0) -> tqdm:
@@ -133,6 +137,8 @@ class BehaviorStages:
             stored = self.folder.hierarchy(self.behavior)
             entry["hierarchy"] = stored["evaluation"]
             entry["behavior_options"] = stored.get("behaviors", [])
+            if stored["stats"].get("never_reached"):
+                entry["hierarchy_stopped_because"] = NEVER_REACHED
         elif disc["result"] is None:
             entry["not_integrated_because"] = NO_RESULT
         if self.config.media and self.config.stop_after is None:

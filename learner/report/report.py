@@ -173,6 +173,8 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
         ]
     if not entry.get("hierarchy") and entry.get("not_integrated_because"):
         lines += [f"Not integrated: {entry['not_integrated_because']}.", ""]
+    if entry.get("hierarchy_stopped_because"):
+        lines += [f"The hierarchy stopped early: {entry['hierarchy_stopped_because']}.", ""]
     success, returns = curves(folder, behavior, entry)
     lines += ["", f"Env steps to acquire {behavior}: {entry.get('training_env_steps')}.", ""]
     stages = entry.get("stage_seconds")

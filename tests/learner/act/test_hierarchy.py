@@ -191,3 +191,21 @@ def test_a_hierarchy_evaluation_gives_up_once_its_target_is_out_of_reach(task) -
     partial = hierarchy.evaluate(100, seed=5, give_up_below=0.95)
     assert partial["episodes"] - partial["successes"] == 6 and partial["episodes"] < 100
     assert hierarchy.evaluate(partial["episodes"], seed=5)["successes"] == partial["successes"]
+
+
+@pytest.mark.parametrize(("centre", "tolerance", "attempts"), [(50.0, 0.01, 10), (0.0, 100.0, 20)])
+def test_training_stops_after_its_exploration_when_no_attempt_reached_the_result(
+    centre: float, tolerance: float, attempts: int
+) -> None:
+    """A result no attempt reaches (the ball 50 m away) gives no reward to learn from: training
+    ends when the exploration does (half of 20 attempts here); one every attempt reaches trains
+    on to its budget."""
+    result = ModuleSpec("RESULT", (VariableGoal("ball_distance", "reach", centre, tolerance, 1.0),))
+    config = HierarchyConfig(
+        episodes=20, eps_fraction=0.5, eval_every=5, eval_episodes=2, stop_at=None,
+        episode_time_limit=1.0, batch_size=8,
+    )  # fmt: skip
+    task = OptionsTask([untrained(APPROACH)], result, "shoot", config)
+    stats = Hierarchy(task, seed=0).train(seed=0)
+    task.soccer.close()
+    assert stats.episodes == attempts and stats.never_reached == (attempts == 10)

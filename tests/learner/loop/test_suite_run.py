@@ -30,6 +30,7 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert list(summary["behaviors"]) == list(SUITE)
     learned: list[str] = []
+    stopped_early = 0
     threshold = RunConfig().hierarchy.behavior_options
     for index, (behavior, entry) in enumerate(summary["behaviors"].items()):
         found = entry["discovery"]
@@ -45,8 +46,12 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
         assert list(entered) == [b.upper() for b in SUITE[:index]], behavior
         offered = [name for name, s in entered.items() if s >= threshold]
         assert entry["behavior_options"] == offered, behavior
-        options = RunFolder(out).hierarchy(behavior)["options"]
-        assert [o for o in options if o in entered] == offered, behavior
+        stored = RunFolder(out).hierarchy(behavior)
+        assert [o for o in stored["options"] if o in entered] == offered, behavior
+        gave_up = stored["stats"]["never_reached"]  # no attempt reached its result
+        assert ("hierarchy_stopped_because" in entry) == gave_up, behavior
+        stopped_early += gave_up
         learned += found["new"]
     report = (out / "report.md").read_text()
     assert all(f"## {behavior}" in report for behavior in SUITE)
+    assert report.count("The hierarchy stopped early") == stopped_early
