@@ -108,8 +108,7 @@ def take_offs(
     ball (last seen) still sat within `kick_reach` of the demonstrator: the state in which the
     demonstrator invoked the kick, the end of whatever it did before (the kick is recognised a
     few samples after its impulse)."""
-    with np.errstate(invalid="ignore"):
-        near = _last_seen_ball_distance(features) < config.kick_reach
+    near = _within_reach(features, config)
     out = np.zeros(len(features), dtype=bool)
     for t in np.flatnonzero(kicks):
         before = np.flatnonzero(near[max(t - gap, 0) : t])
@@ -121,13 +120,19 @@ def ball_released(features: np.ndarray, take_off: np.ndarray, config: MotionConf
     """(T,) bool: from just after each take-off until the ball (last seen) is within `kick_reach`
     of the demonstrator again: where the ball is, whatever the kicker does meanwhile, is the
     kick's doing rather than the end of a sub-behaviour."""
-    with np.errstate(invalid="ignore"):
-        near = _last_seen_ball_distance(features) < config.kick_reach
+    near = _within_reach(features, config)
     out = np.zeros(len(features), dtype=bool)
     for t in np.flatnonzero(take_off):
         regained = np.flatnonzero(near[t + 1 :])
         out[t + 1 : t + 1 + regained[0] if regained.size else len(features)] = True
     return out
+
+
+def _within_reach(features: np.ndarray, config: MotionConfig) -> np.ndarray:
+    """(T,) bool: the ball, where last seen, sits within `kick_reach` of the demonstrator
+    (False before it was first seen)."""
+    with np.errstate(invalid="ignore"):
+        return _last_seen_ball_distance(features) < config.kick_reach
 
 
 def _last_seen_ball_distance(features: np.ndarray) -> np.ndarray:
@@ -163,10 +168,9 @@ def kick_mask(features: np.ndarray, config: MotionConfig, lookback: int = 4) -> 
     samples, so one unsmoothed difference right after the ball reappears is no kick; no second
     kick within `window` samples (the kicker recharges for 0.5 s)."""
     speed = features[:, feature_index("ball_speed")]
-    carried = _last_seen_ball_distance(features)
+    near = _within_reach(features, config)
     with np.errstate(invalid="ignore"):
         fast = speed > config.kick_speed
-        near = carried < config.kick_reach
     sustained = fast.copy()
     sustained[:-1] &= fast[1:]
     sustained[-1] = False
