@@ -62,11 +62,13 @@ class DiscoveryConfig:
     demonstrator held all along still joins."""
     tolerance_quantile: float = 0.97
     """The goal tolerance covers this quantile of the goal samples' distance to the centre."""
-    result_quantile: float = 0.9
+    result_quantile: float = 1.0
     """A behaviour's result region covers this quantile of the final states of the
     demonstrations that end alike (`learner.discovery.outcome.ending_alike`: the failed ones,
-    a missed shot metres from the goal, lie beyond Tukey's fence): less than a module's, because
-    a result stretched to cover a failure would reward it too."""
+    a missed shot metres from the goal, lie beyond Tukey's fence, so the region need not trim
+    them again). All of them: the region is centred on their median, and 0.9 of the shots'
+    ends (spread across the goal mouth) left out the goals through its middle, which the
+    hierarchy then scored unrewarded (docs/method.md section 7)."""
     max_modules: int = 4
     """At most this many new modules per watched behaviour."""
     seed: int = 0

@@ -5,12 +5,14 @@ only LM3 is new: `tests/acceptance/test_learning.py`."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from learner.discovery import infer_result
+from learner.observe import feature_index
 from learner.report.table_one import matches
 
-from .watching import DISCOVERY, watched_online
+from .watching import DISCOVERY, recorded, watched_online
 
 
 @pytest.fixture(scope="module")
@@ -37,3 +39,17 @@ def test_the_shot_result_is_the_ball_at_the_goal_mouth(shots) -> None:
         result = infer_result(seen.traces, DISCOVERY, "shoot")
         goal = {v.name: v for v in result.variables}["ball_goal_distance"]
         assert goal.centre < 1.0
+
+
+def test_every_shot_that_scored_ends_in_the_result_region(shots) -> None:
+    """The hierarchy's reward covers every goal the demonstrators scored, those through the
+    middle of the mouth too: a region centred on the median end that covered only 0.9 of them
+    left out the ends nearest the centre (0.06-0.08 m at recording seed 4280), and a greedy
+    shot there scored without its reward (8 of the 12 such goals out of 100)."""
+    col = feature_index("ball_goal_distance")
+    for seed, seen in shots.items():
+        result = infer_result(seen.traces, DISCOVERY, "shoot")
+        final = np.stack([trace.features[-1] for trace in seen.traces])
+        scored = recorded("shoot", seed).success & np.isfinite(final[:, col])
+        assert scored.sum() >= 30, seed
+        assert result.in_goal(final[scored]).all(), (seed, final[scored & ~result.in_goal(final)])

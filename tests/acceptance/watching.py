@@ -4,7 +4,9 @@ decision after every episode: `learner.discovery.watch`)."""
 
 from __future__ import annotations
 
-from demonstrators import record
+from functools import cache
+
+from demonstrators import DemonstrationSet, record
 from learner.discovery import DiscoveryConfig, watch
 from learner.observe import CameraNoise, WatchConfig
 
@@ -12,6 +14,12 @@ WATCH = WatchConfig()
 DISCOVERY = DiscoveryConfig()
 
 
+@cache
+def recorded(behavior: str, seed: int) -> DemonstrationSet:
+    """41 demonstrations of `behavior` recorded at `seed` (once per test process)."""
+    return record(behavior, 41, seed=seed)
+
+
 def watched_online(behavior: str, seed: int):
     """41 demonstrations of `behavior` recorded at `seed`, watched with an empty repertoire."""
-    return watch(record(behavior, 41, seed=seed), [], WATCH, DISCOVERY, CameraNoise())
+    return watch(recorded(behavior, seed), [], WATCH, DISCOVERY, CameraNoise())
