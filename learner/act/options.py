@@ -53,6 +53,9 @@ class HierarchyConfig:
 
     kick_powers: tuple[float, ...] = (0.3, 0.4, 0.5, 0.65, 0.8, 1.0)
     """Kick options, as fractions of the full kick speed (2.4 to 8 m/s)."""
+    observed_kicks: bool = True
+    """Offer only the `kick_powers` nearest to the kicks the demonstrations showed
+    (`learner.act.observed_kicks`; none when they showed none); False: every one."""
     option_time_limit: float = 6.0
     """Seconds after which a module option is interrupted."""
     episode_time_limit: float = 20.0
@@ -96,6 +99,13 @@ class HierarchyConfig:
     """A behaviour learned before is an option of a later one when that one's demonstrations
     enter its result region in at least this share of them (`learner.observe.explained.
     entered_share`; None: never): where it is a part of what they do."""
+    module_options: float | None = 0.5
+    """A module learned for an earlier behaviour is an option of a later one when that one's
+    demonstrations enter its goal in at least this share of them (None: every module; the
+    behaviour's own new modules always are): a module the demonstrator did not use only widens
+    what the higher level must explore. Shots entered the pass's turn in 15-27 % of them at four
+    recording seeds; without it the shot hierarchy dithered between facing the receiver and the
+    goal less (docs/method.md section 7)."""
 
     def learner(self) -> DQNConfig:
         """The higher level's value learner: the modules' `DQNConfig` with these settings (its

@@ -47,7 +47,12 @@ def ending_alike(name: str, values: np.ndarray) -> np.ndarray:
     the goal, the rest within 0.72 m, and the 90 % quantile made a region 5.5 m wide that
     rewarded every miss); the inner fence (1.5) also cut the passes' own tail (the ball 0.1-0.2 m
     from the receiver) and narrowed their result."""
-    err = np.abs(difference(name, values, centre_of(name, values)))
+    return not_far_out(np.abs(difference(name, values, centre_of(name, values))))
+
+
+def not_far_out(err: np.ndarray) -> np.ndarray:
+    """(N,) bool: the distances `err` from a centre within Tukey's outer fence (`FAR_OUT`
+    interquartile ranges beyond their upper quartile)."""
     q1, q3 = np.quantile(err, [0.25, 0.75])
     return err <= q3 + FAR_OUT * (q3 - q1)
 

@@ -21,10 +21,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from functools import partial
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from demonstrators import DemonstrationSet, record
@@ -33,7 +34,8 @@ from learner.act.cores import in_turn
 from learner.act.hierarchy import Hierarchy, load_behavior, load_hierarchy, save_hierarchy
 from learner.act.modules import BehaviorModule, evaluate, load_module, load_modules, save_module
 from learner.act.narrowing import narrowed, unreachable_joins
-from learner.act.options import OptionsTask
+from learner.act.observed_kicks import kick_options, kick_powers_seen
+from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import DECISION_REPEAT
 from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.training import train_module
@@ -115,6 +117,7 @@ class BehaviorStages:
                     "new",
                     "stable_since_episode",
                     "attention_share",
+                    "modules_entered",
                     "behaviors_entered",
                 )
             },
@@ -136,6 +139,8 @@ class BehaviorStages:
             self._once("hierarchy", lambda: self.integrate(dataset))
             stored = self.folder.hierarchy(self.behavior)
             entry["hierarchy"] = stored["evaluation"]
+            entry["module_options"] = self._module_options(stored["options"])
+            entry["kick_options"] = stored.get("kick_powers")
             entry["behavior_options"] = stored.get("behaviors", [])
             if stored["stats"].get("never_reached"):
                 entry["hierarchy_stopped_because"] = NEVER_REACHED
@@ -212,6 +217,13 @@ class BehaviorStages:
             "segmentation": score_set(dataset, watched.traces, existing, config.watch),
             "score": discovery_score(specs, dataset, [_spec_of(m) for m in existing]),
             "attention_share": attention_share(watched.traces, existing, config.watch),
+            "kick_powers_seen": [
+                round(float(p), 3)
+                for p in kick_powers_seen(watched.traces, recorded_in.robot.max_kick_speed)
+            ],
+            "modules_entered": {
+                m.name: entered_share(watched.traces, m, config.watch) for m in existing
+            },
             "behaviors_entered": {
                 name: entered_share(watched.traces, folder.repertoire.spec(name), config.watch)
                 for name in folder.repertoire.behavior_names()
@@ -259,29 +271,33 @@ class BehaviorStages:
             folder.mark(f"{self.behavior}:train:{name}", trained.seconds)
 
     def integrate(self, dataset: DemonstrationSet) -> None:
-        """Train the hierarchy over every learned module and the behaviours learned before whose
-        result the demonstrations entered often enough (`HierarchyConfig.behavior_options`);
-        the other robots play the parts they played in the demonstrations."""
+        """Train the hierarchy over this behaviour's new modules, the modules learned before
+        whose goal the demonstrations entered often enough (`HierarchyConfig.module_options`)
+        and the behaviours learned before whose result they entered often enough
+        (`HierarchyConfig.behavior_options`); the other robots play the parts they played in
+        the demonstrations."""
         config, folder = self.config, self.folder
         modules = load_modules(folder.repertoire)
         behaviors = [
             load_behavior(folder.repertoire, name, modules) for name in self._behavior_options()
         ]
+        used = set(self._module_options([m.name for m in modules]))
+        hierarchy_config = self._kick_options(config.hierarchy)
         result = ModuleSpec.from_json(folder.result(self.behavior).read_text())
         partners = {
             a: p for a, p in dataset.metadata["policies"].items() if a not in ("passer", "observer")
         }
         task = OptionsTask(
-            modules,
+            [m for m in modules if m.name in used],
             result,
             dataset.metadata["scenario"],
-            config.hierarchy,
+            hierarchy_config,
             self.env_config,
             partners=partners,
             behaviors=behaviors,
         )
         hierarchy = Hierarchy(task, seed=self.seed)
-        with _bar(config.hierarchy.episodes, f"integrate {self.behavior}") as bar:
+        with _bar(hierarchy_config.episodes, f"integrate {self.behavior}") as bar:
             hierarchy.train(seed=self.seed, on_episode=lambda _: bar.update())
         evaluation = hierarchy.evaluate(
             config.eval_trials, seed=seeds.HIERARCHY_EVALUATION + self.seed
@@ -295,6 +311,7 @@ class BehaviorStages:
                 "evaluation": evaluation,
                 "options": info["options"],
                 "behaviors": info["behaviors"],
+                "kick_powers": info["kick_powers"],
             },
             "hierarchy",
             f"{self.behavior}.json",
@@ -322,6 +339,27 @@ class BehaviorStages:
         save_gif(frames[::2], folder.media(self.behavior), fps=10)
 
     # ------------------------------------------------------------------------------ helpers
+    def _kick_options(self, config: HierarchyConfig) -> HierarchyConfig:
+        """`config` with the kick powers this behaviour's demonstrations showed
+        (`HierarchyConfig.observed_kicks`; every one for a discovery summary written before
+        the powers were recorded)."""
+        seen = self.folder.discovery(self.behavior).get("kick_powers_seen")
+        if not config.observed_kicks or seen is None:
+            return config
+        return replace(config, kick_powers=kick_options(np.asarray(seen), config.kick_powers))
+
+    def _module_options(self, names: list[str]) -> list[str]:
+        """The modules among `names` that this behaviour's hierarchy runs as options: its new
+        ones, and those learned before whose goal its demonstrations entered in
+        `HierarchyConfig.module_options` of them (every one for a discovery summary written
+        before the shares were recorded)."""
+        share = self.config.hierarchy.module_options
+        disc = self.folder.discovery(self.behavior)
+        entered = disc.get("modules_entered")
+        if share is None or entered is None:
+            return [n for n in names if n in set(disc["existing"]) | set(disc["new"])]
+        return [n for n in names if n in disc["new"] or entered.get(n, 0.0) >= share]
+
     def _behavior_options(self) -> list[str]:
         """The behaviours learned before that this one's hierarchy may run as options: those
         whose result its demonstrations entered in `HierarchyConfig.behavior_options` of them."""

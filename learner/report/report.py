@@ -138,6 +138,24 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
                 f"{share['after']:.1%} after.",
                 "",
             ]
+        seen = disc.get("kick_powers_seen")
+        if seen is not None:
+            spread = f" at {min(seen):.2f}-{max(seen):.2f} of the full kick speed" if seen else ""
+            offered = entry.get("kick_options")
+            lines += [
+                f"Kicks seen: {len(seen)}{spread}; kick options of this hierarchy: "
+                f"{', '.join(f'{p:.2f}' for p in offered) if offered else 'none'}.",
+                "",
+            ]
+        entered = disc.get("modules_entered")
+        if entered:
+            shares = ", ".join(f"{name} {share:.0%}" for name, share in entered.items())
+            offered = entry.get("module_options")
+            lines += [
+                f"Modules learned before whose goal these demonstrations entered: {shares};"
+                f" module options of this hierarchy: {', '.join(offered) if offered else 'none'}.",
+                "",
+            ]
         entered = disc.get("behaviors_entered")
         if entered:
             shares = ", ".join(f"{name} {share:.0%}" for name, share in entered.items())

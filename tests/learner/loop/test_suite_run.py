@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
+from learner.act.observed_kicks import kick_options
 from learner.cli import main
 from learner.loop import RunConfig, RunFolder
 
@@ -32,6 +35,8 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
     learned: list[str] = []
     stopped_early = 0
     threshold = RunConfig().hierarchy.behavior_options
+    module_threshold = RunConfig().hierarchy.module_options
+    modules_left_out = kickless = 0
     for index, (behavior, entry) in enumerate(summary["behaviors"].items()):
         found = entry["discovery"]
         assert found["existing"] == learned, behavior  # everything learned before it
@@ -48,10 +53,29 @@ def test_six_behaviours_in_one_run_grow_one_repertoire(tmp_path) -> None:
         assert entry["behavior_options"] == offered, behavior
         stored = RunFolder(out).hierarchy(behavior)
         assert [o for o in stored["options"] if o in entered] == offered, behavior
+        used = found["modules_entered"]  # the modules learned before, as the behaviours
+        assert list(used) == learned, behavior
+        modules = found["new"] + [name for name in learned if used[name] >= module_threshold]
+        assert sorted(entry["module_options"]) == sorted(modules), behavior
+        assert [o for o in stored["options"] if o in learned + found["new"]] == [
+            name for name in learned + found["new"] if name in modules
+        ], behavior
+        modules_left_out += len(learned) - (len(modules) - len(found["new"]))
+        seen = RunFolder(out).discovery(behavior)["kick_powers_seen"]
+        kicks = kick_options(np.asarray(seen), RunConfig().hierarchy.kick_powers)
+        assert entry["kick_options"] == list(kicks), behavior
+        assert [o for o in stored["options"] if o.startswith("kick@")] == [
+            f"kick@{p:.2f}" for p in kicks
+        ], behavior
+        kickless += not kicks
         gave_up = stored["stats"]["never_reached"]  # no attempt reached its result
         assert ("hierarchy_stopped_because" in entry) == gave_up, behavior
         stopped_early += gave_up
         learned += found["new"]
+    assert modules_left_out > 0  # the rule did leave modules out of some hierarchy
+    assert 0 < kickless < len(SUITE)  # some behaviours kick, some (avoid, mark) never do
     report = (out / "report.md").read_text()
+    assert report.count("module options of this hierarchy") == len(SUITE) - 1
+    assert report.count("kick options of this hierarchy") == len(SUITE)
     assert all(f"## {behavior}" in report for behavior in SUITE)
     assert report.count("The hierarchy stopped early") == stopped_early
