@@ -6,13 +6,14 @@ seconds, when its inputs become unobservable, or when it loses a ``keep`` variab
 holding (`ModuleSpec.lost`: where its practice ended as a failure, so its policy means nothing
 beyond; the ball pushed off the kicker by the approach's momentum is then approached again
 rather than chased for the rest of the option's time). The kick is a primitive option at each of
-`kick_powers`, available when the ball is within 0.3 m ahead: the robot lines up (stops moving
-sideways and creeps onto the ball: its kicker's own short approach), fires, and watches until
-the play ends (the environment's episode ends: ball received, in a goal or out) or `kick_wait`
-seconds pass, and the attempt then ends (a kick commits). A behaviour learned before can
-be an option too (`learner.act.option_set.LearnedBehavior`: its own hierarchy's greedy policy
-over its own options, until its result holds). An option that ran k decisions returns the
-discounted sum of its rewards (an SMDP step).
+`kick_powers` (the loop offers those nearest to the kicks the demonstrations showed,
+`learner.act.observed_kicks`), available when the ball is within 0.3 m ahead: the robot lines
+up (stops moving sideways and creeps onto the ball: its kicker's own short approach), fires,
+and watches until the play ends (the environment's episode ends: ball received, in a goal or
+out) or `kick_wait` seconds pass, and the attempt then ends (a kick commits). A behaviour
+learned before can be an option too (`learner.act.option_set.LearnedBehavior`: its own
+hierarchy's greedy policy over its own options, until its result holds). An option that ran k
+decisions returns the discounted sum of its rewards (an SMDP step).
 
 The other robots play the parts they played in the demonstrations (`partners`: the receiver
 receives); the observer takes the demonstrator's place.
@@ -104,8 +105,8 @@ class HierarchyConfig:
     demonstrations enter its goal in at least this share of them (None: every module; the
     behaviour's own new modules always are): a module the demonstrator did not use only widens
     what the higher level must explore. Shots entered the pass's turn in 15-27 % of them at four
-    recording seeds; without it the shot hierarchy dithered between facing the receiver and the
-    goal less (docs/method.md section 7)."""
+    recording seeds, and their greedy hierarchy had dithered between facing the receiver and
+    the goal (docs/method.md section 7, "Options from what the demonstrations used")."""
 
     def learner(self) -> DQNConfig:
         """The higher level's value learner: the modules' `DQNConfig` with these settings (its
