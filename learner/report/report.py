@@ -109,6 +109,19 @@ def _score(score: dict | None) -> list[str]:
     return [*lines, ""]
 
 
+def _entered(learned: str, shares: dict | None, kind: str, offered: list | None) -> list[str]:
+    """What of the repertoire these demonstrations used (`learned` entered in `shares` of
+    them) and the options the hierarchy got from it; nothing when nothing was learned before."""
+    if not shares:
+        return []
+    listed = ", ".join(f"{name} {share:.0%}" for name, share in shares.items())
+    given = ", ".join(offered) if offered else "none"
+    return [
+        f"{learned} these demonstrations entered: {listed}; {kind} of this hierarchy: {given}.",
+        "",
+    ]
+
+
 def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -> list[str]:
     lines = [f"## {behavior}", ""]
     demos = folder.demos(behavior)
@@ -147,24 +160,18 @@ def _behavior(folder: RunFolder, behavior: str, entry: dict, threshold: float) -
                 f"{', '.join(f'{p:.2f}' for p in offered) if offered else 'none'}.",
                 "",
             ]
-        entered = disc.get("modules_entered")
-        if entered:
-            shares = ", ".join(f"{name} {share:.0%}" for name, share in entered.items())
-            offered = entry.get("module_options")
-            lines += [
-                f"Modules learned before whose goal these demonstrations entered: {shares};"
-                f" module options of this hierarchy: {', '.join(offered) if offered else 'none'}.",
-                "",
-            ]
-        entered = disc.get("behaviors_entered")
-        if entered:
-            shares = ", ".join(f"{name} {share:.0%}" for name, share in entered.items())
-            offered = entry.get("behavior_options")
-            lines += [
-                f"Behaviours learned before whose result these demonstrations entered: {shares};"
-                f" options of this hierarchy: {', '.join(offered) if offered else 'none'}.",
-                "",
-            ]
+        lines += _entered(
+            "Modules learned before whose goal",
+            disc.get("modules_entered"),
+            "module options",
+            entry.get("module_options"),
+        )
+        lines += _entered(
+            "Behaviours learned before whose result",
+            disc.get("behaviors_entered"),
+            "options",
+            entry.get("behavior_options"),
+        )
         if not disc["new"] and disc.get("nothing_new_because"):
             lines += [f"No new module: {disc['nothing_new_because']}.", ""]
         if seg:
