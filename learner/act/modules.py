@@ -125,13 +125,22 @@ def evaluate(
     with `give_up_below`, over the attempts run until that rate is out of reach
     (`learner.act.dqn.out_of_reach`). Shared with the second core inside
     `learner.act.cores.two_cores`. With `unmet`, the result's ``unmet`` counts, per goal
-    variable, the failed attempts that left it unmet where they came closest to the goal
-    (`learner.act.narrowing`; a per-step cost the learning-curve points do without)."""
+    variable, the failed attempts that left it unmet where they came closest to the goal, and
+    ``unmet_by_failure`` lists each failure's (`learner.act.narrowing`; a per-step cost the
+    learning-curve points do without)."""
     attempts = partial(_attempts, module, practice, env_config, start, unmet)
     outcomes = run_attempts(attempts, seed, episodes, give_up_below)
     successes, returns, seconds, left = zip(*outcomes, strict=True)
     successes, returns, seconds = np.array(successes), np.array(returns), np.array(seconds)
-    counts = {"unmet": dict(Counter(name for names in left for name in names))} if unmet else {}
+    counts = {}
+    if unmet:
+        failed = [
+            list(names) for names, success in zip(left, successes, strict=True) if not success
+        ]
+        counts = {
+            "unmet": dict(Counter(name for names in failed for name in names)),
+            "unmet_by_failure": failed,
+        }
     return {
         "episodes": len(outcomes),
         "successes": int(successes.sum()),

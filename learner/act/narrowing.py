@@ -9,9 +9,11 @@ direction too, and from a practice start off the axis no turn satisfies both (re
 1553: 21 / 100 from random starts with the two own-goal directions, 99 / 100 without). The
 learner finds this out by practising: a module that misses `PracticeConfig.narrow_below` from
 random starts is trained once more without the joined variables that most of its failures left
-unmet where they came closest to the goal (`ClosestApproach`), and the better of the two is
-kept. Variables of the chosen space are never dropped: they are what the demonstrations changed
-(docs/method.md section 7).
+unmet where they came closest to the goal while meeting its chosen space there
+(`ClosestApproach`), and the better of the two is kept. A failure short of the space itself
+(too slow, the ball lost) says nothing about a join, and dropping the join only makes the goal
+easier. Variables of the chosen space are never dropped: they are what the demonstrations
+changed (docs/method.md section 7).
 """
 
 from __future__ import annotations
@@ -52,21 +54,27 @@ class ClosestApproach:
         return self._unmet
 
 
-def unreachable_joins(spec: ModuleSpec, evaluation: dict, share: float = 0.5) -> list[str]:
+def unreachable_joins(
+    spec: ModuleSpec, evaluation: dict, share: float = 0.5, evidence: float = 0.25
+) -> list[str]:
     """The variables of `spec` that joined its goal from outside its discovered space
     (``provenance["space"]``; none for a spec without it) and that at least `share` of the
-    `evaluation`'s failed attempts left unmet at their closest approach (its ``unmet`` counts
-    and ``failures``, from `learner.act.modules.evaluate`); none when dropping them would leave
-    nothing to reach."""
+    `evaluation`'s failed attempts that met the space at their closest approach left unmet
+    there (its ``unmet_by_failure``, from `learner.act.modules.evaluate`), when those are at
+    least `evidence` of its failures; none when dropping them would leave nothing to reach.
+    Measured: the shot's turn at recording seed 1553 failed 76 times, 27 of them with its space
+    met and the own goal's direction unmet in 26 (a join no practice start off the field's axis
+    can satisfy); at seed 2376 it failed 11 times, none with its space met."""
     space = spec.provenance.get("space")
-    failures = evaluation.get("failures", 0)
-    if space is None or failures == 0:
+    failed = [set(unmet) for unmet in evaluation.get("unmet_by_failure", [])]
+    space_met = [unmet for unmet in failed if not unmet & set(space or ())]
+    if space is None or not space_met or len(space_met) < evidence * len(failed):
         return []
-    unmet = evaluation.get("unmet", {})
     names = [
         v.name
         for v in spec.variables
-        if v.name not in space and unmet.get(v.name, 0) >= share * failures
+        if v.name not in space
+        and sum(v.name in unmet for unmet in space_met) >= share * len(space_met)
     ]
     left = [v for v in spec.variables if v.name not in names]
     return names if any(v.role == "reach" for v in left) else []

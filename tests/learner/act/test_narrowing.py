@@ -29,6 +29,11 @@ FAR_FROM_THE_GOAL = VariableGoal("goal_distance", "reach", 0.3, 0.05, 2.0)
 JOINED = ModuleSpec(
     "LM1", (*BALL, FAR_FROM_THE_GOAL), provenance={"space": ["ball_distance", "ball_angle"]}
 )
+ANYWHERE = VariableGoal("ball_angle", "reach", 0.0, 3.2, 0.6)
+"""The ball in any direction: a space every attempt meets whenever it sees the ball."""
+BALL_ANYWHERE_BY_THE_GOAL = ModuleSpec(
+    "LM1", (ANYWHERE, FAR_FROM_THE_GOAL), provenance={"space": ["ball_angle"]}
+)
 
 
 def _features(**values: float) -> np.ndarray:
@@ -48,11 +53,17 @@ def test_the_closest_approach_names_what_was_still_unmet_there() -> None:
     assert closest.unmet() == ("goal_distance",)
 
 
-def test_only_joins_that_most_failures_left_unmet_are_unreachable() -> None:
-    evaluation = {"failures": 10, "unmet": {"goal_distance": 6, "ball_angle": 9}}
+def _failures(*unmet: tuple[str, ...]) -> dict:
+    return {"failures": len(unmet), "unmet_by_failure": [list(u) for u in unmet]}
+
+
+def test_only_joins_that_most_failures_left_unmet_on_the_space_are_unreachable() -> None:
+    """A join is unreachable when most failures came as close as the space's goal and no
+    closer: the space met, the join not."""
+    evaluation = _failures(*[("goal_distance",)] * 6, *[("ball_angle",)] * 4)
     assert unreachable_joins(JOINED, evaluation) == ["goal_distance"]  # the space's stay
-    assert unreachable_joins(JOINED, {"failures": 10, "unmet": {"goal_distance": 4}}) == []
-    assert unreachable_joins(JOINED, {"failures": 0, "unmet": {}}) == []
+    assert unreachable_joins(JOINED, _failures(*[("goal_distance",)] * 4, *[()] * 6)) == []
+    assert unreachable_joins(JOINED, _failures()) == []
     unknown_space = ModuleSpec("LM1", JOINED.variables)  # a user's spec: nothing is known
     assert unreachable_joins(unknown_space, evaluation) == []
     only_joins_reach = ModuleSpec(
@@ -60,7 +71,33 @@ def test_only_joins_that_most_failures_left_unmet_are_unreachable() -> None:
         (VariableGoal("ball_distance", "keep", 0.04, 0.05, 1.0), FAR_FROM_THE_GOAL),
         provenance={"space": ["ball_distance"]},
     )
-    assert unreachable_joins(only_joins_reach, {"failures": 5, "unmet": {"goal_distance": 5}}) == []
+    assert unreachable_joins(only_joins_reach, _failures(*[("goal_distance",)] * 5)) == []
+
+
+def test_failures_short_of_the_space_say_nothing_about_a_join() -> None:
+    """Recording seed 2376: the shot's turn reached its goal from 89 of 100 starts, and all 11
+    failures left its own space unmet (the goal's direction), the joins too; dropping the
+    joins made a goal without the ball-goal line-up, and the shot fell to 11 of 100."""
+    short = _failures(*[("ball_angle", "goal_distance")] * 9, ("goal_distance",))
+    assert unreachable_joins(JOINED, short) == []  # 1 of 10 met the space: too few to tell
+    assert unreachable_joins(JOINED, _failures(*[("ball_angle", "goal_distance")] * 4)) == []
+
+
+def test_a_join_is_judged_on_the_failures_that_met_the_space() -> None:
+    """Recording seed 1553 (the counts of its turn's evaluation): 27 of 76 failures met the
+    space; the own goal's direction was unmet in 26 of them, the ball-goal line-up in 10."""
+    space = ("ball_distance", "goal_angle")
+    turn = ModuleSpec(
+        "LM3",
+        tuple(
+            VariableGoal(name, "reach", 0.0, 0.2, 1.0)
+            for name in (*space, "ball_goal_angle", "own_goal_angle")
+        ),
+        provenance={"space": list(space)},
+    )
+    met = [("own_goal_angle", "ball_goal_angle")] * 10 + [("own_goal_angle",)] * 16 + [()]
+    short = [("goal_angle", "own_goal_angle", "ball_goal_angle")] * 49
+    assert unreachable_joins(turn, _failures(*met, *short)) == ["own_goal_angle"]
 
 
 def test_a_narrowed_spec_records_what_it_dropped() -> None:
@@ -75,6 +112,8 @@ def test_an_evaluation_counts_the_unmet_variables_of_its_failures() -> None:
     evaluation = evaluate(module, 4, seed=7, unmet=True)
     assert evaluation["failures"] == 4 - evaluation["successes"]
     assert evaluation["unmet"]["goal_distance"] == evaluation["failures"]
+    assert len(evaluation["unmet_by_failure"]) == evaluation["failures"]
+    assert all("goal_distance" in unmet for unmet in evaluation["unmet_by_failure"])
     assert all(0 <= n <= evaluation["failures"] for n in evaluation["unmet"].values())
     json.dumps(evaluation)  # stored in the run folder as it is
     assert "unmet" not in evaluate(module, 2, seed=7)  # the learning curve's points skip it
@@ -90,13 +129,15 @@ def trained(tmp_path_factory) -> object:
         eval_trials=4,
     )
     checkpoint = tmp_path_factory.mktemp("narrowing") / "LM1.pt"
-    return trained_module(JOINED, config, SoccerConfig(), 3, checkpoint, 30_000), checkpoint
+    spec = BALL_ANYWHERE_BY_THE_GOAL
+    return trained_module(spec, config, SoccerConfig(), 3, checkpoint, 30_000), checkpoint
 
 
 def test_a_module_below_its_floor_is_trained_again_without_the_unreachable_join(trained) -> None:
-    """Half a metre from the goal is never reached: every failure leaves it unmet, so the
-    module is trained once more on the ball alone (its own checkpoint beside the first), both
-    trainings' env steps count, and the better evaluation is the one kept."""
+    """Half a metre from the goal is never reached: every failure meets the space (the ball
+    seen) and leaves it unmet, so the module is trained once more on the ball alone (its own
+    checkpoint beside the first), both trainings' env steps count, and the better evaluation is
+    the one kept."""
     result, checkpoint = trained
     how = result.narrowed
     assert how["dropped"] == ["goal_distance"] and how["failures"] == 4
@@ -105,7 +146,7 @@ def test_a_module_below_its_floor_is_trained_again_without_the_unreachable_join(
     assert checkpoint.exists() and checkpoint.with_name("LM1-narrowed.pt").exists()
     kept_narrowed = how["kept"] == "narrowed"
     assert kept_narrowed == (how["success_narrowed"] > how["success_before"])
-    assert (result.module.spec.variables == BALL) == kept_narrowed
+    assert (result.module.spec.variables == (ANYWHERE,)) == kept_narrowed
     assert result.evaluation["success_rate"] == max(how["success_before"], how["success_narrowed"])
 
 
@@ -124,7 +165,7 @@ def test_train_module_narrows_too_unless_told_to_keep_the_goal(tmp_path, capsys)
     from learner.act.repertoire import Repertoire
 
     spec = tmp_path / "LM1.json"
-    spec.write_text(JOINED.to_json())
+    spec.write_text(BALL_ANYWHERE_BY_THE_GOAL.to_json())
     tiny = ["--frames", "128", "--trials", "2", "--one-core"]
     assert cli.main(["train-module", str(spec), "--repertoire", str(tmp_path / "a"), *tiny]) == 0
     assert "without goal_distance (joined variables its failures left unmet)" in (
@@ -133,4 +174,4 @@ def test_train_module_narrows_too_unless_told_to_keep_the_goal(tmp_path, capsys)
     kept = ["--keep-goal", *tiny]
     assert cli.main(["train-module", str(spec), "--repertoire", str(tmp_path / "b"), *kept]) == 0
     assert "without" not in capsys.readouterr().out
-    assert Repertoire(tmp_path / "b").spec("LM1").variables == JOINED.variables
+    assert Repertoire(tmp_path / "b").spec("LM1").variables == BALL_ANYWHERE_BY_THE_GOAL.variables
