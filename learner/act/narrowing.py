@@ -66,9 +66,11 @@ def unreachable_joins(
     met and the own goal's direction unmet in 26 (a join no practice start off the field's axis
     can satisfy); at seed 2376 it failed 11 times, none with its space met."""
     space = spec.provenance.get("space")
+    if space is None:
+        return []
     failed = [set(unmet) for unmet in evaluation.get("unmet_by_failure", [])]
-    space_met = [unmet for unmet in failed if not unmet & set(space or ())]
-    if space is None or not space_met or len(space_met) < evidence * len(failed):
+    space_met = [unmet for unmet in failed if not unmet & set(space)]
+    if not space_met or len(space_met) < evidence * len(failed):
         return []
     names = [
         v.name

@@ -12,6 +12,8 @@ what the higher level must explore.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from learner.discovery.outcome import not_far_out
@@ -35,7 +37,9 @@ def kick_powers_seen(traces: list[EpisodeTrace], max_kick_speed: float) -> np.nd
     return np.asarray(seen)
 
 
-def kick_options(seen: np.ndarray, powers: tuple[float, ...]) -> tuple[float, ...]:
+def kick_options(
+    seen: Sequence[float] | np.ndarray, powers: tuple[float, ...]
+) -> tuple[float, ...]:
     """The `powers` nearest to the `seen` ones within Tukey's outer fence around their median
     (a dribble touch read as a weak kick is far out), in the order of `powers`; none when no
     kick was seen."""

@@ -25,7 +25,6 @@ from dataclasses import asdict, dataclass, replace
 from functools import partial
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from demonstrators import DemonstrationSet, record
@@ -139,7 +138,7 @@ class BehaviorStages:
             self._once("hierarchy", lambda: self.integrate(dataset))
             stored = self.folder.hierarchy(self.behavior)
             entry["hierarchy"] = stored["evaluation"]
-            entry["module_options"] = self._module_options(stored["options"])
+            entry["module_options"] = stored.get("modules")
             entry["kick_options"] = stored.get("kick_powers")
             entry["behavior_options"] = stored.get("behaviors", [])
             if stored["stats"].get("never_reached"):
@@ -310,6 +309,7 @@ class BehaviorStages:
                 "stats": asdict(hierarchy.stats),
                 "evaluation": evaluation,
                 "options": info["options"],
+                "modules": [m.name for m in task.modules],
                 "behaviors": info["behaviors"],
                 "kick_powers": info["kick_powers"],
             },
@@ -346,7 +346,7 @@ class BehaviorStages:
         seen = self.folder.discovery(self.behavior).get("kick_powers_seen")
         if not config.observed_kicks or seen is None:
             return config
-        return replace(config, kick_powers=kick_options(np.asarray(seen), config.kick_powers))
+        return replace(config, kick_powers=kick_options(seen, config.kick_powers))
 
     def _module_options(self, names: list[str]) -> list[str]:
         """The modules among `names` that this behaviour's hierarchy runs as options: its new
