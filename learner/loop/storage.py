@@ -7,10 +7,11 @@ RUN/
   summary.json           success rates, env steps, wall time
   demos/<behavior>.npz   the recorded demonstrations (with ground truth)
   watch/<behavior>.npz   A, A_hat, remarkable samples, recognised kicks, goal entries per episode
-  discovery/<behavior>.json   every selection round, online decisions, the result
+  discovery/<behavior>.json   every selection round, online decisions, the result, the
+                              repertoire it entered and the kick powers it showed
   specs/<module>.json, specs/result_<behavior>.json   module specs and results
   training/<module>.json learning curve and evaluation
-  hierarchy/<behavior>.json   curve, evaluation, options
+  hierarchy/<behavior>.json   curve, evaluation, options (its modules, behaviours, kick powers)
   repertoire/            modules and hierarchies (`learner.act.repertoire` layout)
   checkpoints/<module>.pt     module training checkpoints
   media/<name>.gif       modules and integrated behaviours
