@@ -39,11 +39,11 @@ class ClosestApproach:
         distance = float(self.spec.goal_distance(features)[0])
         if distance < self._nearest:  # NaN (a goal variable unseen) never is
             self._nearest = distance
-            f = np.asarray(features, dtype=float)
+            g = self.spec.goal
+            with np.errstate(invalid="ignore"):
+                unmet = g.has_goal & ~(np.abs(self.spec.errors(features)[0]) <= g.tolerance)
             self._unmet = tuple(
-                v.name
-                for v, c in zip(self.spec.variables, self.spec.columns, strict=True)
-                if not v.arbitrary and not np.abs(v.error(f[c])) <= v.tolerance
+                v.name for v, out in zip(self.spec.variables, unmet, strict=True) if out
             )
 
     def unmet(self) -> tuple[str, ...]:

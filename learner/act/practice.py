@@ -45,7 +45,7 @@ import numpy as np
 from gymnasium import spaces
 
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
-from learner.discovery.spec import ModuleSpec
+from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import ANGULAR, BODIES, FEATURES, RELATION, relational_features
 from msl_env import RobotConfig, SoccerConfig
 
@@ -89,14 +89,13 @@ def potential(
     """(T,) phi: minus `shaping` times the seconds the body needs at least to close the goal's
     errors (each distance beyond tolerance at top speed, each angle at the top turn rate);
     unobserved variables count 0."""
-    f = np.atleast_2d(np.asarray(features, dtype=float))
-    seconds = np.zeros(len(f))
-    for v, col in zip(spec.variables, spec.columns, strict=True):
-        if v.arbitrary:
-            continue
-        excess = np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0)
-        rate = robot.max_turn_rate if v.name in ANGULAR else robot.max_speed
-        seconds += _nan_to_zero(excess / rate)
+    g = spec.goal
+    e = spec.errors(features)[:, g.has_goal]
+    rate = np.where(g.angular[g.has_goal], robot.max_turn_rate, robot.max_speed)
+    excess = _nan_to_zero(np.maximum(np.abs(e) - g.tolerance[g.has_goal], 0.0) / rate)
+    seconds = np.zeros(len(e))
+    for k in range(excess.shape[1]):  # summed in the variables' order, as one would by hand
+        seconds += excess[:, k]
     return -shaping * seconds
 
 
@@ -118,18 +117,27 @@ def encode(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
     over its scale clipped to +-5; then a fine part, ``tanh(error / (2 * tolerance))`` of each
     variable with a goal, which resolves the goal's edge (a held ball 0.05 m off is 0.02 of a
     2.4 m scale, 0.43 of a 0.06 m tolerance)."""
-    f = np.atleast_2d(np.asarray(features, dtype=float))
+    g = spec.goal
+    e = spec.errors(features)
+    parts = np.concatenate(
+        [np.sin(e), np.cos(e), np.clip(e / g.scale, -5.0, 5.0), np.tanh(e / (2.0 * g.tolerance))],
+        axis=1,
+    )
+    return _nan_to_zero(parts[:, _encoding_order(spec.variables)]).astype(np.float32)
+
+
+@functools.lru_cache(maxsize=256)
+def _encoding_order(variables: tuple[VariableGoal, ...]) -> np.ndarray:
+    """Which columns of ``[sin e, cos e, clipped e / scale, tanh(e / 2 tol)]`` (each (T, V))
+    `encode` returns, in its order: per variable (sin, cos) of an angle or the clipped
+    distance, then the fine part of each variable with a goal."""
+    n = len(variables)
     coarse, fine = [], []
-    for v, col in zip(spec.variables, spec.columns, strict=True):
-        x = f[:, col]
-        e = x if v.arbitrary else v.error(x)
-        if v.name in ANGULAR:
-            coarse += [np.sin(e), np.cos(e)]
-        else:
-            coarse.append(np.clip(e / v.scale, -5.0, 5.0))
+    for k, v in enumerate(variables):
+        coarse += [k, n + k] if v.name in ANGULAR else [2 * n + k]
         if not v.arbitrary:
-            fine.append(np.tanh(e / (2.0 * v.tolerance)))
-    return _nan_to_zero(np.stack(coarse + fine, axis=1)).astype(np.float32)
+            fine.append(3 * n + k)
+    return np.array(coarse + fine, dtype=int)
 
 
 def input_size(spec: ModuleSpec) -> int:

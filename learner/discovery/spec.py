@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,45 @@ class VariableGoal:
         return wrap_angle(d) if self.name in ANGULAR else d
 
 
+@dataclass(frozen=True, eq=False)
+class GoalArrays:
+    """A spec's variables as parallel arrays (V,): feature columns, goal centres and
+    tolerances (0 and inf for ``any``), scales, and which variables are angles, have a goal,
+    are kept; `wrapped` indexes the angles with a goal."""
+
+    columns: np.ndarray
+    centre: np.ndarray
+    tolerance: np.ndarray
+    scale: np.ndarray
+    angular: np.ndarray
+    has_goal: np.ndarray
+    keep: np.ndarray
+    wrapped: np.ndarray
+
+    @classmethod
+    def of(cls, variables: tuple[VariableGoal, ...]) -> GoalArrays:
+        angular = np.array([v.name in ANGULAR for v in variables], dtype=bool)
+        has_goal = np.array([not v.arbitrary for v in variables], dtype=bool)
+        return cls(
+            columns=np.array([feature_index(v.name) for v in variables], dtype=int),
+            centre=np.array([0.0 if v.arbitrary else v.centre for v in variables]),
+            tolerance=np.array([np.inf if v.arbitrary else v.tolerance for v in variables]),
+            scale=np.array([v.scale for v in variables], dtype=float),
+            angular=angular,
+            has_goal=has_goal,
+            keep=np.array([v.role == "keep" for v in variables], dtype=bool),
+            wrapped=np.flatnonzero(angular & has_goal),
+        )
+
+    def errors(self, features: np.ndarray) -> np.ndarray:
+        """(T, V) signed errors from the centres (wrapped for angles; an ``any`` variable's
+        value as it is) of (T, F) features."""
+        e = features[:, self.columns] - self.centre
+        if len(self.wrapped):
+            e[:, self.wrapped] = wrap_angle(e[:, self.wrapped])
+        return e
+
+
 @dataclass(frozen=True)
 class ModuleSpec:
     name: str
@@ -96,29 +136,38 @@ class ModuleSpec:
 
     @property
     def columns(self) -> list[int]:
-        return [feature_index(v.name) for v in self.variables]
+        return self.goal.columns.tolist()
+
+    @cached_property
+    def goal(self) -> GoalArrays:
+        """The variables' goals as arrays, built once per spec: the practice env, the options
+        and the suppression test a goal at every decision, where a loop over the variables
+        cost more than the rest of the decision's arithmetic."""
+        return GoalArrays.of(self.variables)
+
+    def errors(self, features: np.ndarray) -> np.ndarray:
+        """(T, V) each variable's `VariableGoal.error` (an ``any`` variable: its value), NaN
+        where unobserved."""
+        return self.goal.errors(np.atleast_2d(np.asarray(features, dtype=float)))
 
     def in_goal(self, features: np.ndarray) -> np.ndarray:
         """(T,) bool: every non-arbitrary variable within tolerance (False where unobserved)."""
-        f = np.atleast_2d(np.asarray(features, dtype=float))
-        ok = np.ones(len(f), dtype=bool)
-        for v, col in zip(self.variables, self.columns, strict=True):
-            if v.arbitrary:
-                continue
-            with np.errstate(invalid="ignore"):
-                ok &= np.abs(v.error(f[:, col])) <= v.tolerance
-        return ok
+        g = self.goal
+        with np.errstate(invalid="ignore"):
+            inside = np.abs(self.errors(features)[:, g.has_goal]) <= g.tolerance[g.has_goal]
+        return inside.all(axis=1)
 
     def goal_distance(
         self, features: np.ndarray, roles: tuple[str, ...] = ("reach", "keep")
     ) -> np.ndarray:
         """(T,) normalised distance to the goal region: sum over the variables with `roles` of
         max(0, |error| - tolerance) / scale; NaN where unobserved."""
-        f = np.atleast_2d(np.asarray(features, dtype=float))
-        total = np.zeros(len(f))
-        for v, col in zip(self.variables, self.columns, strict=True):
+        g = self.goal
+        e = self.errors(features)
+        total = np.zeros(len(e))
+        for k, v in enumerate(self.variables):
             if v.role in roles:
-                total += np.maximum(np.abs(v.error(f[:, col])) - v.tolerance, 0.0) / v.scale
+                total += np.maximum(np.abs(e[:, k]) - g.tolerance[k], 0.0) / g.scale[k]
         return total
 
     def proxy_value(self, features: np.ndarray) -> np.ndarray:
@@ -130,26 +179,23 @@ class ModuleSpec:
     def kept(self, features: np.ndarray) -> np.ndarray:
         """(K,) bool for one feature vector: each ``keep`` variable within its tolerance (the
         ones the module starts holding, `lost` watches them)."""
-        f = np.asarray(features, dtype=float)
-        with np.errstate(invalid="ignore"):
-            return np.array(
-                [np.abs(v.error(f[c])) <= v.tolerance for v, c in self._keep_columns()], bool
-            )
+        return self._within_kept(features, 1.0)
 
     def lost(self, features: np.ndarray, held: np.ndarray) -> bool:
         """Whether a ``keep`` variable that `held` (from `kept` at the start) has gone beyond
         `LOST` times its tolerance in one feature vector: practice ends there as a failure, so
         the module's policy means nothing beyond (an option terminates there too)."""
-        f = np.asarray(features, dtype=float)
-        for (v, c), was in zip(self._keep_columns(), held, strict=True):
-            if was and not np.abs(v.error(f[c])) <= LOST * v.tolerance:
-                return True
-        return False
+        held = np.asarray(held, dtype=bool)
+        if held.shape != (int(self.goal.keep.sum()),):
+            raise ValueError(f"held has shape {held.shape}, expected one flag per kept variable")
+        return bool((held & ~self._within_kept(features, LOST)).any())
 
-    def _keep_columns(self) -> list[tuple[VariableGoal, int]]:
-        return [
-            (v, c) for v, c in zip(self.variables, self.columns, strict=True) if v.role == "keep"
-        ]
+    def _within_kept(self, features: np.ndarray, tolerances: float) -> np.ndarray:
+        """(K,) bool: each ``keep`` variable of one feature vector within `tolerances` times its
+        tolerance (False where unobserved)."""
+        g = self.goal
+        with np.errstate(invalid="ignore"):
+            return np.abs(self.errors(features)[0, g.keep]) <= tolerances * g.tolerance[g.keep]
 
     def repeats(self, other: ModuleSpec) -> bool:
         """Whether this goal says nothing `other`'s does not: each of its variables with a goal

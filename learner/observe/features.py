@@ -39,6 +39,7 @@ pymunk.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -117,29 +118,57 @@ class _Scene:
     """Centres (complex, observer frame) and visibility of everything the observer saw."""
 
     def __init__(self, obs: np.ndarray, geometry: Geometry, agent: str = "observer"):
-        layout = observation_layout(agent)
-        get = layout.decode(np.asarray(obs, dtype=float))
+        plan = _scene_plan(agent)
         r, rb = geometry.robot_radius, geometry.ball_radius
-        self.names = set(layout.names)
+        offset = np.array([{"ball": r + rb, "robot": 2 * r, "goal": r}[k] for k in plan.kinds])
+        seen = obs[:, plan.visible] > 0.5
+        z = (obs[:, plan.distance] + offset) * np.exp(1j * obs[:, plan.bearing])
+        z = np.where(seen, z, np.nan + 0j)  # (T, objects), one column per object
+        column = dict(zip(plan.objects, z.T, strict=True))
+        self.ball = column["ball"]
+        self.goals = {"goal": column["opponent_goal"], "own_goal": column["own_goal"]}
+        self.robot = {name: column[name] for name in plan.robots}
+        self.heading = {
+            name: np.where(seen[:, k], obs[:, c], np.nan)
+            for name, k, c in zip(plan.robots, plan.robot_objects, plan.heading, strict=True)
+        }
+        self.odometry = obs[:, plan.odometry]
 
-        def centre(name: str, offset: float) -> np.ndarray:
-            z = (get[f"{name}.distance"] + offset) * np.exp(1j * get[f"{name}.bearing"])
-            return np.where(get[f"{name}.visible"] > 0.5, z, np.nan + 0j)
 
-        self.get = get
-        self.ball = centre("ball", r + rb)
-        self.goals = {"goal": centre("opponent_goal", r), "own_goal": centre("own_goal", r)}
-        self.robot = {}
-        self.heading = {}
-        for name in ("passer", "receiver", "observer"):
-            if f"{name}.distance" in self.names:
-                self.robot[name] = centre(name, 2 * r)
-                self.heading[name] = np.where(
-                    get[f"{name}.visible"] > 0.5, get[f"{name}.heading"], np.nan
-                )
-        self.odometry = np.stack(
-            [get["odometry.vx"], get["odometry.vy"], get["odometry.turn_rate"]], -1
-        )
+@dataclass(frozen=True)
+class _ScenePlan:
+    """Where each object's distance, bearing and visibility lie in an agent's observation."""
+
+    objects: tuple[str, ...]
+    kinds: tuple[str, ...]
+    distance: list[int]
+    bearing: list[int]
+    visible: list[int]
+    robots: tuple[str, ...]
+    robot_objects: tuple[int, ...]
+    """Each robot's position among `objects`."""
+    heading: tuple[int, ...]
+    odometry: list[int]
+
+
+@functools.cache
+def _scene_plan(agent: str) -> _ScenePlan:
+    """The columns `_Scene` reads, found once per agent (it runs at every decision)."""
+    layout = observation_layout(agent)
+    robots = tuple(n for n in ("passer", "receiver", "observer") if f"{n}.heading" in layout.names)
+    objects = ("ball", *robots, "opponent_goal", "own_goal")
+    kinds = ("ball", *["robot"] * len(robots), "goal", "goal")
+    return _ScenePlan(
+        objects=objects,
+        kinds=kinds,
+        distance=[layout.index(f"{o}.distance") for o in objects],
+        bearing=[layout.index(f"{o}.bearing") for o in objects],
+        visible=[layout.index(f"{o}.visible") for o in objects],
+        robots=robots,
+        robot_objects=tuple(objects.index(n) for n in robots),
+        heading=tuple(layout.index(f"{n}.heading") for n in robots),
+        odometry=[layout.index(f"odometry.{f}") for f in ("vx", "vy", "turn_rate")],
+    )
 
 
 def _relational(
@@ -157,20 +186,25 @@ def _relational(
     to_subject = np.exp(-1j * heading)
     seen_ball = (ball - origin) * to_subject
     ball_angle = wrap_angle(np.angle(seen_ball))  # np.angle gives -pi for a -0.0 imaginary part
-    columns = [np.abs(seen_ball) - r - rb, ball_angle]
-    others = [("receiver", receiver, 2 * r, r + rb)]
-    others += [(name, goals[name], r, rb) for name in ("goal", "own_goal")]
+    # the receiver and the goals side by side, (T, 3): four variables each
+    others = np.stack([receiver, goals["goal"], goals["own_goal"]], axis=-1)
+    offset, ball_offset = np.array([2 * r, r, r]), np.array([r + rb, rb, rb])
     with np.errstate(invalid="ignore"):
-        for _, centre, offset, ball_offset in others:
-            seen = (centre - origin) * to_subject
-            angle = wrap_angle(np.angle(seen))
-            columns += [
+        seen = (others - origin[:, None]) * to_subject[:, None]
+        angle = wrap_angle(np.angle(seen))
+        four = np.stack(
+            [
                 np.abs(seen) - offset,
                 angle,
-                wrap_angle(angle - ball_angle),
-                np.abs(centre - ball) - ball_offset,
-            ]
-    out = np.stack(columns, axis=-1)
+                wrap_angle(angle - ball_angle[:, None]),
+                np.abs(others - ball[:, None]) - ball_offset,
+            ],
+            axis=-1,
+        )
+    out = np.concatenate(
+        [(np.abs(seen_ball) - r - rb)[:, None], ball_angle[:, None], four.reshape(len(four), -1)],
+        axis=1,
+    )
     # np.angle(nan) is nan but keep the mask explicit for the angle differences
     return np.where(np.isnan(out), np.nan, out)
 
