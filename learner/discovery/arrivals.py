@@ -45,13 +45,12 @@ it)."""
 
 
 def settling(
-    trace: EpisodeTrace, watch: WatchConfig, breaks: np.ndarray
+    trace: EpisodeTrace, watch: WatchConfig, remarkable: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per sample and variable (T, len(FEATURES)) of one episode: ``moved``, the variable changed
     by more than one resolution (`learner.discovery.goal_search.resolution`) since the segment
-    began (the last of the `breaks`, a remarkable sample or the end of a known module's
-    behaviour, or motion onset at least one attention window earlier, or the episode's start),
-    and ``settled``, it stays within its attention scale of its value for
+    began (the last remarkable sample or motion onset at least one attention window earlier, or
+    the episode's start), and ``settled``, it stays within its attention scale of its value for
     the next half window (or to the episode's end, if sooner), or until the next kick's take-off
     (`EpisodeTrace.take_offs`: what the ball does after it is the kick's doing). Both on the
     trailing median of the features (one noisy sample cannot flip them); False where unobserved
@@ -64,7 +63,7 @@ def settling(
     take_off = np.flatnonzero(trace.take_offs(watch))
     next_take_off = np.append(take_off, length + h)[np.searchsorted(take_off, t)]
     limit = np.minimum(t + h, next_take_off)  # the last sample the state must hold to
-    events = breaks | onsets(trace.moving)
+    events = remarkable | onsets(trace.moving)
     latest = np.maximum.accumulate(np.where(events, t, 0))
     start = np.where(t >= w, latest[np.maximum(t - w, 0)], 0)
     settled = (np.isfinite(smooth) & (t + 1 < length)[:, None]).copy()
@@ -109,17 +108,15 @@ class EpisodeBins:
     the statistics of the behaviour rather than of standing still before or after it), and
     where a label may count (`countable`). Watched with a `WatchConfig` (discovery), a label
     counts for a space where the demonstrator has just arrived there, by the `arrival` test
-    (``entry``, ``settle`` or ``either``, this module's docstring), the segments the settle
-    test measures from beginning at `breaks` (the remarkable samples and the ends of known
-    modules' behaviours). Without one (the result of a behaviour), a label counts at every
-    observed sample, all of them counted."""
+    (``entry``, ``settle`` or ``either``, this module's docstring). Without one (the result of
+    a behaviour), a label counts at every observed sample, all of them counted."""
 
     def __init__(
         self,
         trace: EpisodeTrace,
         spaces: CandidateSpaces,
         watch: WatchConfig | None = None,
-        breaks: np.ndarray | None = None,
+        remarkable: np.ndarray | None = None,
         arrival: str = "either",
     ):
         if len(trace.features) == 0:
@@ -136,8 +133,8 @@ class EpisodeBins:
             return
         self.counted = trace.acting(watch)
         window = watch.attention.window
-        breaks = np.zeros(len(trace), bool) if breaks is None else breaks
-        self.moved, settled = settling(trace, watch, breaks)
+        labels = np.zeros(len(trace), bool) if remarkable is None else remarkable
+        self.moved, settled = settling(trace, watch, labels)
         arrived = np.zeros_like(self.countable)
         if arrival in ("entry", "either"):
             smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)

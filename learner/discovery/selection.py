@@ -237,10 +237,7 @@ class OnlineDiscovery:
     def add(self, trace: EpisodeTrace) -> None:
         """Take in one watched episode (its remarkable samples under the fixed repertoire)."""
         remarkable = trace.remarkable(self._modules, self.watch)
-        # a known module's behaviour ending (its goal entered) ends a segment too, as in the
-        # explained segments (`learner.observe.explained`): what follows starts there
-        breaks = remarkable | trace.goal_entries(self._modules, self.watch)
-        episode = EpisodeBins(trace, self._spaces, self.watch, breaks, self.config.arrival)
+        episode = EpisodeBins(trace, self._spaces, self.watch, remarkable, self.config.arrival)
         self._episodes.append(episode)
         counted = int(episode.counted.sum())
         self._shifts.append(surrogate_shifts(counted, self.config.surrogates, self._rng))
