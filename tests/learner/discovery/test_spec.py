@@ -161,6 +161,27 @@ def test_a_kept_variable_is_lost_beyond_twice_its_tolerance_only_if_it_held_at_t
     assert not spec.lost(features(ball_distance=3.0)[0], not_held)
 
 
+def test_errors_are_each_variables_error_wrapped_for_angles_and_the_value_of_an_any() -> None:
+    """`ModuleSpec.errors`: per variable, in the spec's order, what `VariableGoal.error` gives
+    (an angle's across +-pi the short way round), an ``any`` variable's value as it is, NaN
+    where unobserved; and a held flag per kept variable is required by `lost`."""
+    spec = turn_spec()  # ball_receiver_angle reach 0.0123, ball_distance keep 0.04, any
+    rows = np.vstack(
+        [
+            features(ball_receiver_angle=-np.pi + 0.01, ball_distance=0.1, receiver_distance=3.0),
+            features(ball_receiver_angle=np.nan, ball_distance=0.04, receiver_distance=np.nan),
+        ]
+    )
+    e = spec.errors(rows)
+    assert e.shape == (2, 3)
+    assert e[0, 0] == pytest.approx(spec.variables[0].error(-np.pi + 0.01))
+    assert e[0, 0] == pytest.approx(np.pi - 0.0023)  # -pi - 0.0023, the short way round
+    assert e[0, 1] == pytest.approx(0.06) and e[0, 2] == 3.0
+    assert np.isnan(e[1, 0]) and e[1, 1] == pytest.approx(0.0) and np.isnan(e[1, 2])
+    with pytest.raises(ValueError, match="one flag per kept variable"):
+        spec.lost(rows[0], np.array([True, True]))
+
+
 def test_tolerance_edge_is_inside() -> None:
     spec = ModuleSpec("near", (VariableGoal("ball_distance", "reach", 0.5, 0.25, 1.0),))
     rows = np.zeros((4, len(FEATURES)))
