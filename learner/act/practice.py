@@ -11,9 +11,7 @@ bodies says where the goal is, not which way to move from here).
 
 Rewards (nothing task-specific: everything derives from the spec):
 - +1 and the episode ends when the goal region is reached (every ``reach`` and ``keep``
-  variable within tolerance) and, for a goal the demonstrations stayed in, has held for as long
-  as they were seen to stay (``provenance["hold"]`` control steps, `learner.discovery.holding`):
-  a state to stay in, not one to pass through;
+  variable within tolerance);
 - -1 and the episode ends when a ``keep`` variable that held at the start is lost (beyond twice
   its tolerance), the ball leaves play, or the ball is out of sight for a second;
 - -0.01 per decision;
@@ -226,14 +224,6 @@ class PracticeEnv(gymnasium.Env):
         self.render_mode = render_mode
         self.dt = self.soccer.config.dt * DECISION_REPEAT
         self.max_decisions = max(1, round(self.config.time_limit / self.dt))
-        hold = spec.provenance.get("hold", 0)
-        if isinstance(hold, bool) or not isinstance(hold, int) or hold < 0:
-            raise ValueError(
-                f"spec {spec.name!r}: provenance hold must be a number of control steps >= 0, "
-                f"got {hold!r}"
-            )
-        self.hold_decisions = max(1, math.ceil(hold / DECISION_REPEAT))
-        """Consecutive decisions in the goal region that make a success."""
         self.action_space = spaces.Discrete(len(PRIMITIVE_NAMES))
         self.observation_space = spaces.Box(
             -5.0, 5.0, shape=(module_input_size(spec),), dtype=np.float32
@@ -326,7 +316,6 @@ class PracticeEnv(gymnasium.Env):
         self._decisions = 0
         self._unseen = 0
         self._kept = self.module_spec.kept(self._features)
-        self._in_goal_for = 0
         self._phi = self.potential(self._features)
         return module_inputs(self.module_spec, self._features)[0], {
             "success": False,
@@ -356,9 +345,7 @@ class PracticeEnv(gymnasium.Env):
         self._features = self._own(self._obs)
         self._decisions += 1
         self._unseen = self._unseen + 1 if np.isnan(self._features[0]) else 0
-        in_goal = bool(self.module_spec.in_goal(self._features)[0])
-        self._in_goal_for = self._in_goal_for + 1 if in_goal else 0
-        success = self._in_goal_for >= self.hold_decisions
+        success = bool(self.module_spec.in_goal(self._features)[0])
         failed = (
             ended
             or self._unseen * self.dt >= self.config.lost_sight

@@ -15,7 +15,6 @@ import numpy as np
 from demonstrators import DemonstrationSet
 from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
-from learner.discovery.holding import with_holds
 from learner.discovery.outcome import infer_result
 from learner.discovery.scoring import score_discovery
 from learner.discovery.segmentation import score_set
@@ -43,11 +42,10 @@ def main(args: argparse.Namespace) -> int:
     camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
     watched = watch(dataset, existing, config.watch, config.discovery, camera, len(existing) + 1)
     traces, decisions, found = watched.traces, watched.decisions, watched.found
-    specs = with_holds(traces, found.specs, config.watch)
     result = infer_result(traces, config.discovery, dataset.behavior)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for spec in specs:
+    for spec in found.specs:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())
     if result is not None:
         atomic_write_text(out / "result.json", result.to_json())

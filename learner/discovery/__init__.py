@@ -15,12 +15,10 @@
 `segmentation`     remarkable points, scored against the demonstrators' true phases
 `outcome`          the behaviour's result, from the demonstrations' final states
 `observed_starts`  where practice starts, from the observed segments
-`holding`          whether a goal is a state to stay in, from the observed segments
 =================  ============================================================================
 """
 
 from learner.discovery.config import CANDIDATES, DiscoveryConfig
-from learner.discovery.holding import with_holds
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
 from learner.discovery.segmentation import remarkable_points, score_set
@@ -41,6 +39,5 @@ __all__ = [
     "remarkable_points",
     "score_set",
     "watch",
-    "with_holds",
     "with_observed_starts",
 ]

@@ -38,7 +38,6 @@ from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import DECISION_REPEAT
 from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.training import train_module
-from learner.discovery.holding import with_holds
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
 from learner.discovery.scoring import discovery_score
@@ -201,7 +200,6 @@ class BehaviorStages:
             )
         result = infer_result(watched.traces, config.discovery, self.behavior)
         specs = with_observed_starts(watched.traces, watched.found.specs, config.watch)
-        specs = with_holds(watched.traces, specs, config.watch)
         for spec in specs:
             atomic_write_text(folder.spec(spec.name), spec.to_json())
         if result is not None:

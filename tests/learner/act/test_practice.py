@@ -5,7 +5,6 @@ seeded determinism."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 
@@ -28,7 +27,6 @@ from msl_env import SensorConfig, SoccerConfig, state_layout, wrap_angle
 
 STOP = PRIMITIVE_NAMES.index("stop")
 FORWARD_SLOW = PRIMITIVE_NAMES.index("forward_slow")
-FORWARD = PRIMITIVE_NAMES.index("forward")
 TURN_LEFT = PRIMITIVE_NAMES.index("turn_left")
 STEP_COST = PracticeConfig().step_cost
 STATE = state_layout()
@@ -168,56 +166,6 @@ def test_a_start_in_the_goal_succeeds_on_the_first_decision() -> None:
     assert (terminated, truncated, info["success"]) == (True, False, True)
     assert reward == pytest.approx(1.0 - STEP_COST, abs=1e-12)
     env.close()
-
-
-def test_a_goal_to_hold_succeeds_once_it_has_held() -> None:
-    """The same start in a goal the demonstrations stayed in (``provenance["hold"]`` 10 control
-    steps: 5 decisions): standing still, the fifth decision succeeds with 1 - 0.01, the four
-    before it cost the step only."""
-    spec = approach(
-        centre=0.3, tolerance=0.2, starts=[start_row(ball_distance=0.3, ball_angle=0.1)]
-    )
-    spec = dataclasses.replace(spec, provenance={**spec.provenance, "hold": 10})
-    env = PracticeEnv(spec)
-    assert env.hold_decisions == 5
-    env.reset(seed=0, options={"start": "observed"})
-    for _ in range(4):
-        _, reward, terminated, truncated, info = env.step(STOP)
-        assert (terminated, truncated, info["success"]) == (False, False, False)
-        assert reward == pytest.approx(-STEP_COST, abs=1e-12)
-    _, reward, terminated, truncated, info = env.step(STOP)
-    assert (terminated, truncated, info["success"]) == (True, False, True)
-    assert reward == pytest.approx(1.0 - STEP_COST, abs=1e-12)
-    env.close()
-
-
-def test_a_goal_to_hold_that_is_passed_through_is_no_success() -> None:
-    """Goal 1 +- 0.1 m from the ball, start 1.3 m straight ahead: driving on (``forward``,
-    1.5 m/s, reached at 3 m/s^2) crosses the goal's 0.2 m in fewer decisions than the hold's
-    5, so a goal to hold does not succeed on the way to the ball; one only to be reached (no
-    hold) succeeds as it is entered."""
-    spec = approach(centre=1.0, tolerance=0.1, starts=[start_row(ball_distance=1.3, ball_angle=0)])
-    for hold, succeeds in ((10, False), (0, True)):
-        env = PracticeEnv(dataclasses.replace(spec, provenance={**spec.provenance, "hold": hold}))
-        obs, _ = env.reset(seed=3, options={"start": "observed"})
-        outcomes = []
-        for _ in range(6):
-            obs, _, terminated, truncated, info = env.step(FORWARD)
-            outcomes.append(info["success"])
-            if terminated or truncated:
-                break
-        assert any(outcomes) is succeeds
-        if not succeeds:
-            assert decode(spec, obs)["ball_distance"] < 0.9  # it did drive through the goal
-        env.close()
-
-
-@pytest.mark.parametrize("hold", [-1, 2.5, True, "10"])
-def test_a_spec_with_a_bad_hold_is_refused(hold) -> None:
-    spec = approach(starts=[start_row(ball_distance=1.0, ball_angle=0.0)])
-    spec = dataclasses.replace(spec, provenance={**spec.provenance, "hold": hold})
-    with pytest.raises(ValueError, match=f"provenance hold must be .* got {hold!r}"):
-        PracticeEnv(spec)
 
 
 def test_driving_to_the_ball_ends_with_the_goal_reward() -> None:
