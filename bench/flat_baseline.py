@@ -105,6 +105,9 @@ class _Primitive:
     def in_goal(self, features: np.ndarray) -> np.ndarray:
         return np.zeros(len(features), dtype=bool)
 
+    def reached(self, features: np.ndarray, odometry: np.ndarray) -> bool:
+        return False
+
     def act(self, features: np.ndarray) -> int:
         return self.index
 

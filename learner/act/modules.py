@@ -26,6 +26,7 @@ from learner.act.practice import (
     module_input_size,
     module_inputs,
     potential,
+    reached,
 )
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire, RepertoireError
@@ -98,6 +99,11 @@ class BehaviorModule:
 
     def in_goal(self, features: np.ndarray) -> np.ndarray:
         return self.spec.in_goal(features)
+
+    def reached(self, features: np.ndarray, odometry: np.ndarray) -> bool:
+        """Whether the observer with its own (F,) `features` and `odometry` has reached the goal
+        as practice judged it (`learner.act.practice.reached`): where the option ends."""
+        return reached(self.spec, features, odometry)
 
     def act(self, features: np.ndarray) -> int:
         """Greedy motion primitive for one feature vector."""

@@ -1,7 +1,8 @@
 """The observer attempting a behaviour with its options: modules, behaviours and kicks.
 
 Each learned module is an option (Sutton, Precup & Singh 1999): it can start anywhere, follows
-its greedy policy, and terminates when its goal region is reached, after `option_time_limit`
+its greedy policy, and terminates when its goal is reached as its practice judged it (the region,
+at rest where the demonstrations came to rest: `BehaviorModule.reached`), after `option_time_limit`
 seconds, when its inputs become unobservable, or when it loses a ``keep`` variable it started
 holding (`ModuleSpec.lost`: where its practice ended as a failure, so its policy means nothing
 beyond; the ball pushed off the kicker by the approach's momentum is then approached again
@@ -41,6 +42,7 @@ import numpy as np
 from learner.act.dqn import DQNConfig
 from learner.act.modules import BehaviorModule
 from learner.act.option_set import Evaluations, LearnedBehavior, OptionSet
+from learner.act.practice import ODOMETRY
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
 from learner.discovery.spec import ModuleSpec
 from learner.observe.features import relational_features
@@ -124,9 +126,6 @@ class HierarchyConfig:
 
 _BALL = [
     observation_layout("observer").index(f"ball.{k}") for k in ("distance", "bearing", "visible")
-]
-_ODOMETRY = [
-    observation_layout("observer").index(f"odometry.{k}") for k in ("vx", "vy", "turn_rate")
 ]
 
 
@@ -282,7 +281,7 @@ class OptionsTask:
         while decisions < limit and not over:
             f = self._features()
             if (
-                module.in_goal(f[None])[0]
+                module.reached(f, self._obs[ODOMETRY])
                 or np.isnan(f[module.spec.columns]).any()
                 or module.spec.lost(f, held)
             ):
@@ -354,7 +353,7 @@ class OptionsTask:
         waited, over = 0.0, False
         while not over and waited < limit:
             d, bearing, visible = (self._obs[i] for i in _BALL)
-            _, vy, turn = (self._obs[i] for i in _ODOMETRY)
+            _, vy, turn = (self._obs[i] for i in ODOMETRY)
             if visible < 0.5 or abs(bearing) > 1.2:
                 break  # no ball ahead to kick
             in_zone = (

@@ -11,7 +11,8 @@ bodies says where the goal is, not which way to move from here).
 
 Rewards (nothing task-specific: everything derives from the spec):
 - +1 and the episode ends when the goal region is reached (every ``reach`` and ``keep``
-  variable within tolerance);
+  variable within tolerance) and, for a goal the demonstrations came to rest in, the observer
+  is at rest there too (`reached`);
 - -1 and the episode ends when a ``keep`` variable that held at the start is lost (beyond twice
   its tolerance), the ball leaves play, or the ball is out of sight for a second;
 - -0.01 per decision;
@@ -47,9 +48,13 @@ from gymnasium import spaces
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
 from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import ANGULAR, BODIES, FEATURES, RELATION, relational_features
-from msl_env import RobotConfig, SoccerConfig
+from msl_env import RobotConfig, SoccerConfig, observation_layout
 
 _FIELD_X, _FIELD_Y = 7.0, 4.5  # where practice balls are placed (inside the 18 x 12 m lines)
+ODOMETRY = [
+    observation_layout("observer").index(f"odometry.{k}") for k in ("vx", "vy", "turn_rate")
+]
+"""Columns of the observer's own body-frame velocity (vx, vy, turn rate) in its observation."""
 
 
 @dataclass(frozen=True)
@@ -196,6 +201,31 @@ def module_inputs(spec: ModuleSpec, features: np.ndarray) -> np.ndarray:
     return np.concatenate([encode(spec, f), extra], axis=1)
 
 
+def rest_speed(spec: ModuleSpec) -> float | None:
+    """The translation speed (m/s) below which `spec`'s goal counts as reached, where the
+    demonstrations came to rest in it (``provenance["rest_speed"]``,
+    `learner.discovery.resting`); None: entering the goal is enough."""
+    speed = spec.provenance.get("rest_speed")
+    if speed is not None and (
+        isinstance(speed, bool) or not isinstance(speed, (int, float)) or not speed > 0
+    ):
+        raise ValueError(
+            f"spec {spec.name!r}: provenance rest_speed must be a speed > 0 (m/s) or None, "
+            f"got {speed!r}"
+        )
+    return speed
+
+
+def reached(spec: ModuleSpec, features: np.ndarray, odometry: np.ndarray) -> bool:
+    """Whether the observer, with its own (F,) `features` and body-frame `odometry` (vx, vy,
+    turn rate), has reached `spec`'s goal: inside the region and, for a goal to come to rest
+    in (`rest_speed`), translating slower than that."""
+    if not spec.in_goal(features[None])[0]:
+        return False
+    limit = rest_speed(spec)
+    return limit is None or math.hypot(odometry[0], odometry[1]) <= limit
+
+
 def module_input_size(spec: ModuleSpec) -> int:
     return input_size(spec) + sum(
         2 if FEATURES[col] in ANGULAR else 1 for col in context_columns(spec)
@@ -239,6 +269,7 @@ class PracticeEnv(gymnasium.Env):
                 f"ball_distance/ball_angle ({self._starts[unplaceable[0], placed_by].tolist()})"
             )
         self._absent = ["passer"] if needs_receiver(spec) else ["passer", "receiver"]
+        rest_speed(spec)  # a bad value names itself now, not at the first success
 
     # -------------------------------------------------------------------------------- starts
     def _random_start(self, rng: np.random.Generator) -> dict:
@@ -345,7 +376,7 @@ class PracticeEnv(gymnasium.Env):
         self._features = self._own(self._obs)
         self._decisions += 1
         self._unseen = self._unseen + 1 if np.isnan(self._features[0]) else 0
-        success = bool(self.module_spec.in_goal(self._features)[0])
+        success = reached(self.module_spec, self._features, self._obs[ODOMETRY])
         failed = (
             ended
             or self._unseen * self.dt >= self.config.lost_sight

@@ -16,6 +16,7 @@ from demonstrators import DemonstrationSet
 from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
 from learner.discovery.outcome import infer_result
+from learner.discovery.resting import with_rests
 from learner.discovery.scoring import score_discovery
 from learner.discovery.segmentation import score_set
 from learner.discovery.watching import discovery_summary, stable_since, watch
@@ -42,10 +43,11 @@ def main(args: argparse.Namespace) -> int:
     camera = CameraNoise.from_sensor(SoccerConfig.from_dict(dataset.metadata["env_config"]).sensor)
     watched = watch(dataset, existing, config.watch, config.discovery, camera, len(existing) + 1)
     traces, decisions, found = watched.traces, watched.decisions, watched.found
+    specs = with_rests(traces, found.specs, config.watch)
     result = infer_result(traces, config.discovery, dataset.behavior)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for spec in found.specs:
+    for spec in specs:
         atomic_write_text(out / f"{spec.name}.json", spec.to_json())
     if result is not None:
         atomic_write_text(out / "result.json", result.to_json())

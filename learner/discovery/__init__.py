@@ -15,12 +15,14 @@
 `segmentation`     remarkable points, scored against the demonstrators' true phases
 `outcome`          the behaviour's result, from the demonstrations' final states
 `observed_starts`  where practice starts, from the observed segments
+`resting`          whether a goal is a place the demonstrators came to rest in
 =================  ============================================================================
 """
 
 from learner.discovery.config import CANDIDATES, DiscoveryConfig
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
+from learner.discovery.resting import with_rests
 from learner.discovery.segmentation import remarkable_points, score_set
 from learner.discovery.selection import DiscoveryResult, OnlineDiscovery, discover
 from learner.discovery.spec import ModuleSpec, VariableGoal
@@ -40,4 +42,5 @@ __all__ = [
     "score_set",
     "watch",
     "with_observed_starts",
+    "with_rests",
 ]

@@ -8,6 +8,7 @@ docs/method.md (section 7) gives the measured effect of this choice and of the v
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -33,12 +34,7 @@ def with_observed_starts(
     out = []
     for spec in specs:
         starts = []
-        for trace, remarkable in zip(traces, remarkable_of, strict=True):
-            goal = spec.in_goal(trace.features)
-            arrivals = np.flatnonzero(goal & remarkable)
-            if arrivals.size == 0:
-                continue
-            t = int(arrivals[0])
+        for trace, remarkable, goal, t in goal_arrivals(spec, traces, remarkable_of):
             before = np.flatnonzero(remarkable[: max(t - 2 * window, 0)])
             acting = np.flatnonzero(trace.acting(watch))
             s = int(before[-1]) if before.size else int(acting[0]) if acting.size else 0
@@ -48,3 +44,16 @@ def with_observed_starts(
                 starts.append(f[int(placeable[0])].tolist())
         out.append(dataclasses.replace(spec, provenance={**spec.provenance, "starts": starts}))
     return out
+
+
+def goal_arrivals(
+    spec: ModuleSpec, traces: list[EpisodeTrace], remarkable_of: list[np.ndarray]
+) -> Iterator[tuple[EpisodeTrace, np.ndarray, np.ndarray, int]]:
+    """Each watched episode that arrived in `spec`'s goal (a remarkable sample inside it, with
+    `remarkable_of` its remarkable samples): its trace, those samples, the goal test per sample
+    and the first such arrival."""
+    for trace, remarkable in zip(traces, remarkable_of, strict=True):
+        goal = spec.in_goal(trace.features)
+        arrivals = np.flatnonzero(goal & remarkable)
+        if arrivals.size:
+            yield trace, remarkable, goal, int(arrivals[0])

@@ -40,6 +40,7 @@ from learner.act.recording import hierarchy_frames, module_frames
 from learner.act.training import train_module
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
+from learner.discovery.resting import with_rests
 from learner.discovery.scoring import discovery_score
 from learner.discovery.segmentation import score_set
 from learner.discovery.spec import ModuleSpec
@@ -200,6 +201,7 @@ class BehaviorStages:
             )
         result = infer_result(watched.traces, config.discovery, self.behavior)
         specs = with_observed_starts(watched.traces, watched.found.specs, config.watch)
+        specs = with_rests(watched.traces, specs, config.watch)
         for spec in specs:
             atomic_write_text(folder.spec(spec.name), spec.to_json())
         if result is not None:

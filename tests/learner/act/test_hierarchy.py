@@ -142,6 +142,48 @@ def test_a_module_option_ends_when_it_loses_what_it_keeps() -> None:
     task.soccer.close()
 
 
+class Driving(BehaviorModule):
+    """A module that always drives forward at its top primitive speed (1.5 m/s)."""
+
+    def act(self, features: np.ndarray) -> int:
+        return PRIMITIVE_NAMES.index("forward")
+
+
+@pytest.mark.parametrize("rest_speed", [None, 0.3])
+def test_a_module_option_to_rest_in_its_goal_does_not_end_on_driving_through(rest_speed) -> None:
+    """A goal 1 +- 0.1 m short of the ball, the ball 1.3 m ahead, the module driving on: an
+    option only to reach its goal ends as it enters it; one whose goal the demonstrations came
+    to rest in (``rest_speed``) ends there only at rest, as its practice succeeded, so it is
+    still running when the robot, at speed, has crossed the goal."""
+    short = ModuleSpec(
+        "short",
+        (
+            VariableGoal("ball_distance", "reach", 1.0, 0.1, 1.0),
+            VariableGoal("ball_angle", "reach", 0.0, 0.5, 1.0),
+        ),
+        provenance={"rest_speed": rest_speed},
+    )
+    torch.manual_seed(0)
+    task = OptionsTask([Driving(short, _mlp(short, (8,)))], RESULT, "shoot", HierarchyConfig())
+    task.reset(seed=0)
+    task._obs = task.soccer.reset(
+        seed=0,
+        options={
+            "scenario": "shoot",
+            "poses": {"observer": (0.0, 0.0, 0.0)},
+            "ball": (1.66, 0.0),  # 1.3 m from the observer's front (radii 0.25 and 0.11)
+            "absent": ["passer"],
+        },
+    )[0]["observer"]
+    task.step(0)
+    ended_at = task._features()[0]  # the ball's distance when the option ended
+    if rest_speed is None:
+        assert abs(ended_at - 1.0) <= 0.1
+    else:
+        assert ended_at < 0.9
+    task.soccer.close()
+
+
 def test_a_stored_hierarchy_loads_with_the_same_options_and_values(tmp_path, task) -> None:
     hierarchy = Hierarchy(task)
     repertoire = Repertoire(tmp_path / "rep")

@@ -5,6 +5,7 @@ seeded determinism."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -19,6 +20,7 @@ from learner.act.practice import (
     encode,
     module_input_size,
     module_inputs,
+    reached,
 )
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.discovery.spec import ModuleSpec, VariableGoal
@@ -27,6 +29,7 @@ from msl_env import SensorConfig, SoccerConfig, state_layout, wrap_angle
 
 STOP = PRIMITIVE_NAMES.index("stop")
 FORWARD_SLOW = PRIMITIVE_NAMES.index("forward_slow")
+FORWARD = PRIMITIVE_NAMES.index("forward")
 TURN_LEFT = PRIMITIVE_NAMES.index("turn_left")
 STEP_COST = PracticeConfig().step_cost
 STATE = state_layout()
@@ -166,6 +169,60 @@ def test_a_start_in_the_goal_succeeds_on_the_first_decision() -> None:
     assert (terminated, truncated, info["success"]) == (True, False, True)
     assert reward == pytest.approx(1.0 - STEP_COST, abs=1e-12)
     env.close()
+
+
+def resting(spec: ModuleSpec, speed: float | None = 0.3) -> ModuleSpec:
+    """`spec` as a goal the demonstrations came to rest in, below `speed` m/s."""
+    return dataclasses.replace(spec, provenance={**spec.provenance, "rest_speed": speed})
+
+
+def test_a_goal_to_rest_in_is_reached_only_below_its_rest_speed() -> None:
+    """`reached`: inside the region and translating no faster than the rest speed; turning in
+    place is rest; without a rest speed the region is enough; outside it nothing is."""
+    spec = approach(centre=0.3, tolerance=0.2)
+    inside = np.array(start_row(ball_distance=0.3, ball_angle=0.1))
+    outside = np.array(start_row(ball_distance=0.8, ball_angle=0.1))
+    assert reached(resting(spec), inside, np.array([0.2, -0.2, 3.0]))  # 0.28 m/s
+    assert not reached(resting(spec), inside, np.array([0.3, 0.1, 0.0]))  # 0.32 m/s
+    assert reached(resting(spec, None), inside, np.array([1.5, 0.0, 0.0]))
+    assert reached(spec, inside, np.array([1.5, 0.0, 0.0]))  # no rest speed at all
+    assert not reached(resting(spec), outside, np.zeros(3))
+
+
+def test_a_goal_to_rest_in_that_is_driven_through_is_no_success() -> None:
+    """Goal 1 +- 0.1 m from the ball, start 1.3 m straight ahead: driving on (``forward``,
+    1.5 m/s, reached at 3 m/s^2) crosses the goal faster than the rest speed, so a goal to rest
+    in does not succeed on the way to the ball; one only to be reached succeeds as it is
+    entered. Stopping in it succeeds once the robot has slowed down."""
+    spec = approach(centre=1.0, tolerance=0.1, starts=[start_row(ball_distance=1.3, ball_angle=0)])
+    for speed, succeeds in ((0.3, False), (None, True)):
+        env = PracticeEnv(resting(spec, speed), env_config=NOISELESS)
+        obs, _ = env.reset(seed=3, options={"start": "observed"})
+        outcomes = []
+        for _ in range(6):
+            obs, _, terminated, truncated, info = env.step(FORWARD)
+            outcomes.append(info["success"])
+            if terminated or truncated:
+                break
+        assert any(outcomes) is succeeds
+        if not succeeds:
+            assert decode(spec, obs)["ball_distance"] < 0.9  # it did drive through the goal
+        env.close()
+    env = PracticeEnv(resting(spec), env_config=NOISELESS)
+    env.reset(seed=3, options={"start": "observed"})
+    for primitive in (FORWARD, FORWARD, FORWARD, STOP, STOP, STOP):
+        _, _, terminated, _, info = env.step(primitive)
+        if terminated:
+            break
+    assert info["success"]  # in the goal (the third decision), stopped within three more
+    env.close()
+
+
+@pytest.mark.parametrize("speed", [0, -0.3, True, "0.3"])
+def test_a_spec_with_a_bad_rest_speed_is_refused(speed) -> None:
+    spec = resting(approach(starts=[start_row(ball_distance=1.0, ball_angle=0.0)]), speed)
+    with pytest.raises(ValueError, match=f"provenance rest_speed must be .* got {speed!r}"):
+        PracticeEnv(spec)
 
 
 def test_driving_to_the_ball_ends_with_the_goal_reward() -> None:

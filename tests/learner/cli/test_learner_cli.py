@@ -15,6 +15,7 @@ from demonstrators import record
 from learner import cli
 from learner.act.repertoire import Repertoire
 from learner.discovery.spec import ModuleSpec, VariableGoal
+from learner.loop.config import RunConfig
 from learner.observe.features import FEATURES
 
 torch.set_num_threads(1)
@@ -37,8 +38,10 @@ def discovered(passes, tmp_path_factory):
 
 def test_discover_writes_specs_result_report_and_figures(discovered) -> None:
     """Exit 0; at least one module spec LM<k>.json and the result, both valid specs of the
-    'pass' behaviour made from 6 demonstrations; discovery.json logs the online decision after
-    each of the 6 episodes; the two figures are PNG images of at least 400 x 200 pixels."""
+    'pass' behaviour made from 6 demonstrations, each module saying whether its goal is one to
+    rest in (as the loop's do, so `train-module` practises the same goal); discovery.json logs
+    the online decision after each of the 6 episodes; the two figures are PNG images of at least
+    400 x 200 pixels."""
     code, out = discovered
     assert code == 0
     specs = sorted(out.glob("LM*.json"))
@@ -46,6 +49,8 @@ def test_discover_writes_specs_result_report_and_figures(discovered) -> None:
     for path in [*specs, out / "result.json"]:
         spec = ModuleSpec.from_json(path.read_text())
         assert spec.behavior == "pass" and spec.episodes == 6
+        if path in specs:
+            assert spec.provenance["rest_speed"] in (None, RunConfig().watch.motion.speed)
     report = json.loads((out / "discovery.json").read_text())
     assert [d["episode"] for d in report["online"]] == [1, 2, 3, 4, 5, 6]
     assert len(report["rounds"]) >= len(specs)
