@@ -103,6 +103,24 @@ def test_a_kick_with_the_ball_ahead_fires_and_ends_the_attempt() -> None:
     task.soccer.close()
 
 
+def one_module_task(kind: type[BehaviorModule], spec: ModuleSpec, ball_ahead: float) -> OptionsTask:
+    """A shot task whose one option is a `kind` module over `spec`, the observer at the centre
+    spot facing along x and the ball `ball_ahead` m from its front (radii 0.25 and 0.11)."""
+    torch.manual_seed(0)
+    task = OptionsTask([kind(spec, _mlp(spec, (8,)))], RESULT, "shoot", HierarchyConfig())
+    task.reset(seed=0)
+    task._obs = task.soccer.reset(
+        seed=0,
+        options={
+            "scenario": "shoot",
+            "poses": {"observer": (0.0, 0.0, 0.0)},
+            "ball": (0.36 + ball_ahead, 0.0),
+            "absent": ["passer"],
+        },
+    )[0]["observer"]
+    return task
+
+
 class Backing(BehaviorModule):
     """A module that always backs away (what a module does outside its practice, for all the
     option knows)."""
@@ -122,18 +140,7 @@ def test_a_module_option_ends_when_it_loses_what_it_keeps() -> None:
             VariableGoal("goal_angle", "reach", np.pi, 0.01, 1.0),  # behind: never reached
         ),
     )
-    torch.manual_seed(0)
-    task = OptionsTask([Backing(turn, _mlp(turn, (8,)))], RESULT, "shoot", HierarchyConfig())
-    task.reset(seed=0)
-    task._obs = task.soccer.reset(
-        seed=0,
-        options={
-            "scenario": "shoot",
-            "poses": {"observer": (0.0, 0.0, 0.0)},
-            "ball": (0.41, 0.0),  # 0.05 m from the observer's front (radii 0.25 and 0.11)
-            "absent": ["passer"],
-        },
-    )[0]["observer"]
+    task = one_module_task(Backing, turn, ball_ahead=0.05)
     assert turn.kept(task._features()).tolist() == [True]
     _, _, terminated, truncated, decisions = task.step(0)
     limit = round(task.config.option_time_limit / task.decision_dt)
@@ -163,18 +170,7 @@ def test_a_module_option_to_rest_in_its_goal_does_not_end_on_driving_through(res
         ),
         provenance={"rest_speed": rest_speed},
     )
-    torch.manual_seed(0)
-    task = OptionsTask([Driving(short, _mlp(short, (8,)))], RESULT, "shoot", HierarchyConfig())
-    task.reset(seed=0)
-    task._obs = task.soccer.reset(
-        seed=0,
-        options={
-            "scenario": "shoot",
-            "poses": {"observer": (0.0, 0.0, 0.0)},
-            "ball": (1.66, 0.0),  # 1.3 m from the observer's front (radii 0.25 and 0.11)
-            "absent": ["passer"],
-        },
-    )[0]["observer"]
+    task = one_module_task(Driving, short, ball_ahead=1.3)
     task.step(0)
     ended_at = task._features()[0]  # the ball's distance when the option ended
     if rest_speed is None:
