@@ -31,13 +31,16 @@ def with_rests(
     docs/method.md, section 7, "Arriving at rest")."""
     hold = watch.suppression.hold
     remarkable_of = [trace.remarkable([], watch) for trace in traces]
+    cues = {id(trace): (trace.rests(watch), trace.take_offs(watch)) for trace in traces}
     out = []
     for spec in specs:
-        came_to_rest = [
-            bool(trace.rests(watch)[max(arrival - hold, 0) : arrival + hold + 1].any())
-            and not trace.take_offs(watch)[arrival : arrival + hold + 1].any()
-            for trace, _, _, arrival in goal_arrivals(spec, traces, remarkable_of)
-        ]
+        came_to_rest = []
+        for trace, _, _, arrival in goal_arrivals(spec, traces, remarkable_of):
+            rests, take_offs = cues[id(trace)]  # the same for every spec
+            came_to_rest.append(
+                bool(rests[max(arrival - hold, 0) : arrival + hold + 1].any())
+                and not take_offs[arrival : arrival + hold + 1].any()
+            )
         at_rest = bool(came_to_rest) and 2 * sum(came_to_rest) >= len(came_to_rest)
         speed = watch.motion.speed if at_rest else None
         out.append(dataclasses.replace(spec, provenance={**spec.provenance, "rest_speed": speed}))
