@@ -17,6 +17,10 @@ attempts, `learner.act.dqn.estimated_rate`).
 Independent tasks (a behaviour's new modules, each trained from its own seed) run two at a
 time with `in_turn`: every second one in the worker, with the same result as here.
 
+`attempts_later` hands an evaluation whose answer can wait (a learning-curve point) to the worker
+whole, while this process goes on training; where the worker is busy, the attempts run here when
+their outcomes are asked for. Either way they are the outcomes `run_attempts` gives.
+
 The worker is forked when the block opens (a clean, early fork, as PyTorch's data loaders do), so
 it knows every policy registered by then; where fork is unavailable it is spawned.
 """
@@ -103,8 +107,7 @@ def run_attempts(
 ) -> list:
     """The outcomes of attempts from seeds ``seed .. seed + episodes - 1`` (fewer when the
     evaluation gives up), half of them in the worker inside `two_cores()`."""
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"an evaluation needs at least one attempt, got episodes={episodes!r}")
+    _check_episodes(episodes)
     seeds = range(seed, seed + episodes)
     if _worker is None or episodes < 2 or not all(f.done() for f in _lent):
         return attempts(seeds, episodes, give_up_below)
@@ -112,6 +115,21 @@ def run_attempts(
     theirs: Future = _worker.submit(attempts, seeds[half:], episodes, give_up_below)
     mine = attempts(seeds[:half], episodes, give_up_below)
     return _as_one_process(mine + theirs.result(), episodes, give_up_below)
+
+
+def attempts_later(attempts: Attempts, seed: int, episodes: int) -> Callable[[], list]:
+    """``later()`` gives the outcomes of ``run_attempts(attempts, seed, episodes)``: computed
+    meanwhile by the worker inside `two_cores()` when it is free now, else when asked for.
+    `attempts` must not change until then (pass a copy of anything still being trained)."""
+    _check_episodes(episodes)
+    if _worker is None or not all(f.done() for f in _lent):
+        return lambda: run_attempts(attempts, seed, episodes)
+    return _worker.submit(attempts, range(seed, seed + episodes), episodes, None).result
+
+
+def _check_episodes(episodes: int) -> None:
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"an evaluation needs at least one attempt, got episodes={episodes!r}")
 
 
 def _as_one_process(outcomes: list, episodes: int, give_up_below: float | None) -> list:

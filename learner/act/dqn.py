@@ -64,6 +64,12 @@ class DQNConfig:
     """Frames between learning-curve evaluations."""
     eval_episodes: int = 30
     """Greedy episodes per learning-curve point (each point on starts of its own)."""
+    eval_lag: int = 768
+    """Frames trained on while a learning-curve point's evaluation runs on the second core:
+    its decisions (best weights, stop) are taken this many frames after the weights it
+    evaluates, which are kept aside meanwhile. The weights kept and the curve are those of
+    ``eval_lag=0`` (decisions at the point itself), on one core or two; a stop costs these
+    frames more. At most `eval_every`: a point is decided on before the next is taken."""
     n_steps: int = 5
     """Multi-step returns: a transition's target sums this many rewards before bootstrapping
     (torchrl's `MultiStepTransform` on the replay buffer; 1 is TD(0), which left the pass turns
@@ -86,6 +92,8 @@ class DQNConfig:
             raise ValueError(
                 f"frames ({self.frames}) must be >= frames_per_batch ({self.frames_per_batch}) >= 1"
             )
+        if self.eval_lag < 0:
+            raise ValueError(f"eval_lag must be >= 0, got {self.eval_lag}")
         if self.n_steps < 1:
             raise ValueError(f"n_steps must be >= 1, got {self.n_steps}")
         if self.stop_at is not None and not 0 < self.stop_at <= 1:

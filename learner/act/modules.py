@@ -10,14 +10,14 @@ is learned. `evaluate` measures a module's greedy success from seeded starts; `s
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import partial
 
 import numpy as np
 import torch
 
-from learner.act.cores import run_attempts
+from learner.act.cores import attempts_later, run_attempts
 from learner.act.dqn import DQNConfig, out_of_reach
 from learner.act.narrowing import ClosestApproach
 from learner.act.practice import (
@@ -135,7 +135,26 @@ def evaluate(
     ``unmet_by_failure`` lists each failure's (`learner.act.narrowing`; a per-step cost the
     learning-curve points do without)."""
     attempts = partial(_attempts, module, practice, env_config, start, unmet)
-    outcomes = run_attempts(attempts, seed, episodes, give_up_below)
+    return _summary(run_attempts(attempts, seed, episodes, give_up_below), unmet)
+
+
+def evaluate_later(
+    module: BehaviorModule,
+    episodes: int,
+    seed: int,
+    practice: PracticeConfig | None = None,
+    env_config: SoccerConfig | None = None,
+) -> Callable[[], dict]:
+    """``later()`` gives ``evaluate(module, episodes, seed, practice, env_config)``, computed
+    meanwhile on the second core when it is free (`learner.act.cores.attempts_later`): `module`
+    must not be trained until then."""
+    attempts = partial(_attempts, module, practice, env_config, "random", False)
+    outcomes = attempts_later(attempts, seed, episodes)
+    return lambda: _summary(outcomes(), unmet=False)
+
+
+def _summary(outcomes: list, unmet: bool) -> dict:
+    """`evaluate`'s result from the attempts' outcomes."""
     successes, returns, seconds, left = zip(*outcomes, strict=True)
     successes, returns, seconds = np.array(successes), np.array(returns), np.array(seconds)
     counts = {}

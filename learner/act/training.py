@@ -13,23 +13,29 @@ stop confirmation where one ran, ties to the later; `learner.act.dqn.BestWeights
 `DQNConfig.stop_at`, training ends as soon as a curve point reaches it and a confirmation on
 further starts reaches it plus `DQNConfig.confirm_margin`: the budget is a cap, not a target,
 and the weights kept are the confirmed ones it stopped at (not an earlier lucky point's).
+A curve point's greedy attempts run on the second core while training goes on for
+`DQNConfig.eval_lag` frames, with a copy of the point's weights kept aside: the decisions on it
+are then taken as if training had waited (`learner.act.cores.attempts_later`).
 With `DQNConfig.n_steps` > 1 the replay buffer stores n-step transitions (torchrl's
 `MultiStepTransform`; the TD(0) estimator discounts by gamma to the power of the steps).
 
 Training checkpoints every `DQNConfig.checkpoint_every` frames (weights, target, optimiser,
-exploration state, learning curve, best weights so far, RNG states; written atomically). A run
+exploration state, learning curve, best weights so far, a pending point's weights, RNG states;
+written atomically). A run
 killed at any moment resumes from its last checkpoint with a fresh replay buffer, which the
 next batches refill.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +43,7 @@ import torch
 
 from learner import seeds
 from learner.act.dqn import BestWeights, DQNConfig, DQNLearner, confirmed_stop, replay_buffer
-from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate
+from learner.act.modules import BehaviorModule, TrainingStats, _mlp, evaluate, evaluate_later
 from learner.act.practice import PracticeConfig, PracticeEnv
 from learner.act.repertoire import atomic_torch_save
 from learner.discovery.spec import ModuleSpec
@@ -107,14 +113,20 @@ class _Practice:
         self.spec, self.network, self.learner = spec, network, learner
         self.config, self.practice, self.env_config, self.seed = config, practice, env_config, seed
         self.stats, self.best = TrainingStats(), BestWeights()
+        self.pending: _PendingPoint | None = None
+        self.lag = min(config.eval_lag, config.eval_every)
         self.path: Path | None = None
 
     def resume(self, path: Path | None) -> None:
         """Continue from the checkpoint at `path` if there is one."""
         self.path = path
         if path is not None and path.exists():
-            self.stats, self.best = _restore(path, self.learner)
+            self.stats, self.best, pending = _restore(path, self.learner)
             self.stats.resumed_from.append(self.stats.frames)
+            if pending:
+                weights = copy.deepcopy(self.network)
+                weights.load_state_dict(pending["weights"])
+                self._evaluate_later(pending["frames"], weights)
         self._started = time.perf_counter() - self.stats.seconds
 
     def run(self, env, on_progress: Callable[[int], None] | None) -> None:
@@ -145,12 +157,19 @@ class _Practice:
                 if len(buffer) >= config.batch_size and stats.frames > config.init_random_frames:
                     self.learner.gradient_steps(buffer, config)
                     stats.updates += config.updates_per_batch
-                if stats.frames >= next_eval or stats.frames >= config.frames:
-                    stats.stopped = self._curve_point()
+                end = stats.frames >= config.frames
+                if self.pending is not None and (
+                    end or stats.frames >= self.pending.frames + self.lag
+                ):
+                    stats.stopped = self._decide()
+                if not stats.stopped and (stats.frames >= next_eval or end):
+                    self._evaluate_later(stats.frames, copy.deepcopy(self.network))
                     next_eval += config.eval_every
+                    if end or self.lag == 0:
+                        stats.stopped = self._decide()
                 stats.seconds = time.perf_counter() - self._started
                 if self.path is not None and (stats.frames >= next_checkpoint or stats.stopped):
-                    _save_checkpoint(self.path, self.learner, stats, self.best)
+                    _save_checkpoint(self.path, self.learner, stats, self.best, self.pending)
                     next_checkpoint += config.checkpoint_every
                 if on_progress is not None:
                     on_progress(frames)
@@ -159,39 +178,61 @@ class _Practice:
         finally:  # an exception from `on_progress` must not leak workers
             collector.shutdown()
 
-    def _curve_point(self) -> bool:
-        """Evaluate the greedy policy on starts of this point's own, remember the best, and
-        whether a confirmation on further starts lets training stop here."""
-        module = BehaviorModule(self.spec, self.network, self.stats)
-        point = evaluate(
-            module,
+    def _evaluate_later(self, frames: int, weights: torch.nn.Module) -> None:
+        """Start the learning-curve point of `weights` (a copy of the network's at `frames`),
+        on starts of its own, on the second core when it is free; its decisions wait for
+        `_decide`."""
+        evaluation = (
+            BehaviorModule(self.spec, weights, self.stats),
             self.config.eval_episodes,
-            self.seed + seeds.LEARNING_CURVE + self.stats.frames,
+            self.seed + seeds.LEARNING_CURVE + frames,
             self.practice,
             self.env_config,
         )
-        entry = {"frames": self.stats.frames, **point}
+        # without a lag the decisions come at once: the attempts are better split in two then
+        point = evaluate_later(*evaluation) if self.lag else partial(evaluate, *evaluation)
+        self.pending = _PendingPoint(frames, weights, point)
+
+    def _decide(self) -> bool:
+        """Record the pending curve point, remember its weights if they are the best, and
+        whether a confirmation on further starts lets training stop there (the network then
+        goes back to the point's weights)."""
+        pending, self.pending = self.pending, None
+        entry = {"frames": pending.frames, **pending.point()}
         self.stats.curve.append(entry)
+        module = BehaviorModule(self.spec, pending.network, self.stats)
         stop = confirmed_stop(
             entry,
             self.config.stop_at,
             lambda target: evaluate(
                 module,
                 self.config.confirm_episodes,
-                self.seed + seeds.STOP_CONFIRMATION + self.stats.frames,
+                self.seed + seeds.STOP_CONFIRMATION + pending.frames,
                 self.practice,
                 self.env_config,
                 give_up_below=target,
             ),
             self.config.confirm_margin,
         )
-        self.best.offer(entry, self.network)
+        self.best.offer(entry, pending.network)
+        if stop:
+            self.network.load_state_dict(pending.network.state_dict())
         return stop
 
     def finish(self) -> TrainingStats:
         self.stats.seconds = time.perf_counter() - self._started
         self.stats.shaping = self.practice.shaping
         return self.stats
+
+
+@dataclass(frozen=True)
+class _PendingPoint:
+    """A learning-curve point under evaluation: the frames and a copy of the weights it was
+    taken at, and ``point()``, its evaluation."""
+
+    frames: int
+    network: torch.nn.Module
+    point: Callable[[], dict]
 
 
 def _next_multiple(frames: int, every: int) -> int:
@@ -221,11 +262,18 @@ def _value_range(
 
 
 def _save_checkpoint(
-    path: Path, learner: DQNLearner, stats: TrainingStats, best: BestWeights
+    path: Path,
+    learner: DQNLearner,
+    stats: TrainingStats,
+    best: BestWeights,
+    pending: _PendingPoint | None,
 ) -> None:
     atomic_torch_save(
         {
             "best": best.state_dict(),
+            "pending": {}
+            if pending is None
+            else {"frames": pending.frames, "weights": pending.network.state_dict()},
             "loss": learner.loss.state_dict(),
             "optimiser": learner.optimiser.state_dict(),
             "greedy": learner.greedy.state_dict(),
@@ -236,7 +284,9 @@ def _save_checkpoint(
     )
 
 
-def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeights]:
+def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeights, dict]:
+    """Statistics, best weights and the pending curve point (frames and weights; empty when
+    none was pending) of the checkpoint at `path`, whose learner state goes into `learner`."""
     try:
         state = torch.load(path, weights_only=True)
     except Exception as err:  # torch raises many kinds for a file that is not its own
@@ -250,6 +300,7 @@ def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeight
         learner.greedy.load_state_dict(state["greedy"])
         torch.set_rng_state(state["torch_rng"])
         best = BestWeights.from_state(state.get("best"))  # absent in the oldest checkpoints
-        return TrainingStats(**json.loads(state["stats"])), best
+        pending = state.get("pending", {})  # absent before curve points were evaluated later
+        return TrainingStats(**json.loads(state["stats"])), best, pending
     except (KeyError, RuntimeError, ValueError, TypeError, EOFError) as err:
         raise ValueError(f"checkpoint {path} is corrupt or from another module: {err}") from err

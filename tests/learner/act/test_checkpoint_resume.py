@@ -69,7 +69,7 @@ def test_a_killed_training_resumes_from_its_checkpoint_and_reaches_the_goal(tmp_
     assert module.stats.frames == 12288
     (resumed_at,) = module.stats.resumed_from  # a restart from scratch would record none
     assert 3 * 1024 <= resumed_at <= frames_at_kill + 1024 and resumed_at % 1024 == 0
-    assert (
-        module.stats.curve[0]["frames"] < frames_at_kill
-    )  # the curve from before the kill survived
+    # the curve from before the kill survived, and the point pending at the checkpoint (its
+    # evaluation runs alongside later frames) was evaluated after the resume: each point once
+    assert [p["frames"] for p in module.stats.curve] == list(range(1024, 12289, 1024))
     assert evaluate(module, 30, seed=4_000)["successes"] >= 27

@@ -3,10 +3,13 @@ learning-curve point reaches `DQNConfig.stop_at`, and n-step returns on the repl
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 import torch
 
 from learner import seeds
+from learner.act.cores import two_cores
 from learner.act.dqn import BestWeights, DQNConfig, confirmed_stop, estimated_rate, out_of_reach
 from learner.act.modules import BehaviorModule, _mlp, evaluate
 from learner.act.training import train_module
@@ -28,7 +31,8 @@ BUDGET = DQNConfig(
 
 def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path) -> None:
     """With `stop_at` 0.3 the approach stops at the first curve point whose 10 attempts and 10
-    confirming ones each reach 30 %, before the budget; the stop is recorded (the
+    confirming ones each reach 30 %, before the budget, once the point's evaluation has run
+    alongside `eval_lag` more frames (capped at `eval_every`); the stop is recorded (the
     confirmation's own rate on the point), the weights kept are the ones it stopped at, and a
     resumed training from its checkpoint does not train on."""
     checkpoint = tmp_path / "LM1.pt"
@@ -39,14 +43,32 @@ def test_training_stops_once_a_confirmed_curve_point_reaches_the_target(tmp_path
     stats = module.stats
     assert stats.stopped and stats.frames < config.frames
     last = stats.curve[-1]
-    assert last["frames"] == stats.frames and last["success_rate"] >= 0.3
+    lag = min(config.eval_lag, config.eval_every)
+    assert lag == 512 and last["frames"] + lag == stats.frames and last["success_rate"] >= 0.3
     assert last["confirmed"] >= 0.3
     assert all("confirmed" not in p or p["confirmed"] < 0.3 for p in stats.curve[:-1])
     # the weights kept are those it stopped at: they replay the point's own greedy attempts
-    replay = evaluate(module, 10, seed=1 + seeds.LEARNING_CURVE + stats.frames)
+    replay = evaluate(module, 10, seed=1 + seeds.LEARNING_CURVE + last["frames"])
     assert replay["successes"] == last["successes"]
     again = train_module(NEAR, config, seed=1, checkpoint=checkpoint)
     assert again.stats.frames == stats.frames and again.stats.curve == stats.curve
+
+
+def test_a_point_decided_later_on_the_second_core_decides_as_one_decided_at_once() -> None:
+    """The same training with the curve points evaluated in the worker while 256 more frames
+    are practised, and with every point evaluated and decided at once: the same curve, the same
+    stop, the same weights kept; the lagged one spent the 256 frames more."""
+    config = DQNConfig(**{**BUDGET.__dict__, "stop_at": 0.3, "confirm_margin": 0.0})
+    at_once = train_module(NEAR, dataclasses.replace(config, eval_lag=0), seed=1)
+    with two_cores():
+        later = train_module(NEAR, dataclasses.replace(config, eval_lag=256), seed=1)
+    assert at_once.stats.stopped and later.stats.stopped
+    assert later.stats.curve == at_once.stats.curve
+    assert later.stats.frames == at_once.stats.frames + 256
+    weights, expected = later.network.state_dict(), at_once.network.state_dict()
+    assert all(torch.equal(weights[k], expected[k]) for k in expected)
+    with pytest.raises(ValueError, match="eval_lag must be >= 0, got -1"):
+        DQNConfig(eval_lag=-1)
 
 
 def test_without_a_target_the_whole_budget_is_spent() -> None:
