@@ -11,7 +11,7 @@ from functools import partial
 import pytest
 import torch
 
-from learner.act.cores import in_turn, run_attempts, two_cores
+from learner.act.cores import attempts_later, in_turn, run_attempts, two_cores
 from learner.act.dqn import DQNConfig, out_of_reach
 from learner.act.hierarchy import Hierarchy
 from learner.act.modules import BehaviorModule, _mlp, evaluate
@@ -52,6 +52,21 @@ def test_the_second_half_runs_in_another_process_and_comes_back_in_seed_order() 
     assert {pid for _, pid in alone} == {os.getpid()}
     assert {pid for _, pid in shared[:5]} == {os.getpid()}
     assert len({pid for _, pid in shared[5:]} - {os.getpid()}) == 1
+
+
+def test_attempts_asked_for_later_ran_whole_in_the_worker_meanwhile() -> None:
+    """Inside `two_cores` the attempts run in the worker, all of them, while this process goes
+    on; outside, here when asked for: the same seeds in order either way."""
+    later = attempts_later(where_each_ran, 10, 6)
+    here = later()
+    with two_cores():
+        later = attempts_later(where_each_ran, 10, 6)
+        there = later()
+    assert [s for s, _ in here] == [s for s, _ in there] == list(range(10, 16))
+    assert {pid for _, pid in here} == {os.getpid()}
+    assert len({pid for _, pid in there}) == 1 and there[0][1] != os.getpid()
+    with pytest.raises(ValueError, match="at least one attempt, got episodes=0"):
+        attempts_later(where_each_ran, 0, 0)
 
 
 def test_an_evaluation_without_attempts_is_refused_by_name() -> None:
