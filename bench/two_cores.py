@@ -8,11 +8,16 @@ outcomes.
 
 - ``--from-run RUN``: the 100-trial evaluation of every module and hierarchy stored in RUN's
   repertoire;
-- ``--loop``: the ``--quick`` profile of the whole loop (pass, then shoot) at ``--seed``.
+- ``--loop``: the ``--quick`` profile of the whole loop (pass, then shoot) at ``--seed``;
+- ``--lag SPEC``: one module's training on two cores with its learning-curve points decided
+  at once (``eval_lag=0``, each point split between the cores while training waits) against
+  decided `DQNConfig.eval_lag` frames later (each point whole in the worker meanwhile); it
+  checks that the curves and the weights kept are the same.
 
 Run it::
 
     .venv/bin/python bench/two_cores.py --from-run runs/latest [--loop] [--rounds 3]
+    .venv/bin/python bench/two_cores.py --lag runs/latest/specs/LM3.json --rounds 1
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ from timing import best_of
 
 from learner.act import HierarchyConfig, Repertoire, evaluate, load_hierarchy, load_modules
 from learner.act.cores import two_cores
+from learner.act.dqn import DQNConfig
+from learner.act.training import train_module
+from learner.discovery.spec import ModuleSpec
 from learner.loop import RunConfig, run
 
 
@@ -83,10 +91,35 @@ def loops(seed: int, rounds: int) -> None:
           f"same outcomes: {results[False] == results[True]}  (all: {walls})")  # fmt: skip
 
 
+def lagged(spec_path: Path, seed: int, rounds: int) -> None:
+    """A module trained with its curve points decided at once and decided later, alternately."""
+    spec = ModuleSpec.from_json(spec_path.read_text())
+    lag = DQNConfig().eval_lag
+    walls: dict[int, list[float]] = {0: [], lag: []}
+    trained = {}
+    for _ in range(rounds):
+        for eval_lag in (0, lag):
+            config = DQNConfig(frames=40_000, eval_lag=eval_lag)
+            with two_cores():
+                started = time.perf_counter()
+                trained[eval_lag] = train_module(spec, config, seed=seed)
+                walls[eval_lag].append(time.perf_counter() - started)
+    at_once, later = trained[0], trained[lag]
+    weights = later.network.state_dict()
+    same = at_once.stats.curve == later.stats.curve and all(
+        torch.equal(weights[k], v) for k, v in at_once.network.state_dict().items()
+    )
+    one, two = min(walls[0]), min(walls[lag])
+    print(f"{spec.name} seed {seed}: decided at once {one:.1f} s ({at_once.stats.frames} frames)  "
+          f"{lag} frames later {two:.1f} s ({later.stats.frames} frames)  x{one / two:.2f}  "
+          f"same curve and weights: {same}  (all: {walls})")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--from-run", type=Path, help="a finished run folder")
     parser.add_argument("--loop", action="store_true", help="also time the --quick loop")
+    parser.add_argument("--lag", type=Path, help="a module spec JSON to train twice")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
@@ -96,6 +129,8 @@ def main() -> None:
         evaluations(args.from_run, args.rounds)
     if args.loop:
         loops(args.seed, args.rounds)
+    if args.lag:
+        lagged(args.lag, args.seed, args.rounds)
 
 
 if __name__ == "__main__":
