@@ -21,9 +21,8 @@ With `DQNConfig.n_steps` > 1 the replay buffer stores n-step transitions (torchr
 
 Training checkpoints every `DQNConfig.checkpoint_every` frames (weights, target, optimiser,
 exploration state, learning curve, best weights so far, a pending point's weights, RNG states;
-written atomically). A run
-killed at any moment resumes from its last checkpoint with a fresh replay buffer, which the
-next batches refill.
+written atomically). A run killed at any moment resumes from its last checkpoint with a fresh
+replay buffer, which the next batches refill.
 """
 
 from __future__ import annotations
@@ -182,8 +181,8 @@ class _Practice:
         """Start the learning-curve point of `weights` (a copy of the network's at `frames`),
         on starts of its own, on the second core when it is free; its decisions wait for
         `_decide`."""
-        evaluation = (
-            BehaviorModule(self.spec, weights, self.stats),
+        evaluation = (  # no statistics: the worker pickles the module while training goes on
+            BehaviorModule(self.spec, weights),
             self.config.eval_episodes,
             self.seed + seeds.LEARNING_CURVE + frames,
             self.practice,
