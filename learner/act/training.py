@@ -120,12 +120,10 @@ class _Practice:
         """Continue from the checkpoint at `path` if there is one."""
         self.path = path
         if path is not None and path.exists():
-            self.stats, self.best, pending = _restore(path, self.learner)
+            self.stats, self.best, pending = _restore(path, self.learner, self.network)
             self.stats.resumed_from.append(self.stats.frames)
-            if pending:
-                weights = copy.deepcopy(self.network)
-                weights.load_state_dict(pending["weights"])
-                self._evaluate_later(pending["frames"], weights)
+            if pending is not None:
+                self._evaluate_later(*pending)
         self._started = time.perf_counter() - self.stats.seconds
 
     def run(self, env, on_progress: Callable[[int], None] | None) -> None:
@@ -283,9 +281,12 @@ def _save_checkpoint(
     )
 
 
-def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeights, dict]:
-    """Statistics, best weights and the pending curve point (frames and weights; empty when
-    none was pending) of the checkpoint at `path`, whose learner state goes into `learner`."""
+def _restore(
+    path: Path, learner: DQNLearner, network: torch.nn.Module
+) -> tuple[TrainingStats, BestWeights, tuple[int, torch.nn.Module] | None]:
+    """Statistics, best weights and the pending curve point (its frames and a copy of `network`
+    with its weights; None when none was pending) of the checkpoint at `path`, whose learner
+    state goes into `learner`."""
     try:
         state = torch.load(path, weights_only=True)
     except Exception as err:  # torch raises many kinds for a file that is not its own
@@ -299,7 +300,11 @@ def _restore(path: Path, learner: DQNLearner) -> tuple[TrainingStats, BestWeight
         learner.greedy.load_state_dict(state["greedy"])
         torch.set_rng_state(state["torch_rng"])
         best = BestWeights.from_state(state.get("best"))  # absent in the oldest checkpoints
-        pending = state.get("pending", {})  # absent before curve points were evaluated later
+        pending = None
+        if state.get("pending"):  # absent before curve points were evaluated later
+            weights = copy.deepcopy(network)
+            weights.load_state_dict(state["pending"]["weights"])
+            pending = (int(state["pending"]["frames"]), weights)
         return TrainingStats(**json.loads(state["stats"])), best, pending
     except (KeyError, RuntimeError, ValueError, TypeError, EOFError) as err:
         raise ValueError(f"checkpoint {path} is corrupt or from another module: {err}") from err

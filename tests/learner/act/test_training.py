@@ -71,6 +71,23 @@ def test_a_point_decided_later_on_the_second_core_decides_as_one_decided_at_once
         DQNConfig(eval_lag=-1)
 
 
+def test_a_bad_checkpoint_is_refused_by_name(tmp_path) -> None:
+    """A file torch cannot read, and a checkpoint whose pending curve point holds weights of
+    another network, are refused with the checkpoint's path, nothing trained over them."""
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match=r"garbage.pt is not a training checkpoint"):
+        train_module(NEAR, BUDGET, seed=1, checkpoint=garbage)
+    checkpoint = tmp_path / "LM1.pt"
+    short = dataclasses.replace(BUDGET, frames=512, stop_at=None, checkpoint_every=512)
+    train_module(NEAR, short, checkpoint=checkpoint)
+    state = torch.load(checkpoint, weights_only=True)
+    state["pending"] = {"frames": 512, "weights": {"0.weight": torch.zeros(3)}}
+    torch.save(state, checkpoint)
+    with pytest.raises(ValueError, match=r"LM1.pt is corrupt or from another module"):
+        train_module(NEAR, BUDGET, seed=1, checkpoint=checkpoint)
+
+
 def test_without_a_target_the_whole_budget_is_spent() -> None:
     module = train_module(NEAR, DQNConfig(**{**BUDGET.__dict__, "frames": 1_024}), seed=1)
     assert not module.stats.stopped and module.stats.frames == 1_024
