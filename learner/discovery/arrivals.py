@@ -16,7 +16,12 @@ cannot flip them):
 
 A space with a ball variable takes no arrival after the demonstrator's kick until it has the ball
 within reach again (`EpisodeTrace.ball_released`): where the ball rolls meanwhile is the kick's
-doing, even when the kicker backs off or turns away and so acts again.
+doing, even when the kicker backs off or turns away and so acts again. A variable of the ball
+alone (`learner.observe.features.BALL_ONLY`: its distance to a teammate or a goal) moves by the
+demonstrator's doing only while the ball is within its reach, and a space of such variables
+only arrives there: a ball rolled by a teammate changes them whatever the demonstrator does
+(watching receptions, its roll away from the passer was the first module found at every
+recording seed).
 
 The default counts an arrival by either test (`DiscoveryConfig.arrival`; docs/method.md section 6
 compares the three). `EpisodeBins` keeps one episode's masks; `WatchedSamples` concatenates them
@@ -31,13 +36,14 @@ import numpy as np
 
 from learner.discovery.binning import CandidateSpaces, bin_indices
 from learner.discovery.goal_search import resolution
-from learner.observe.features import ANGULAR, FEATURES
-from learner.observe.motion import onsets
+from learner.observe.features import ANGULAR, BALL_ONLY, FEATURES
+from learner.observe.motion import onsets, within_reach
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 from msl_env import wrap_angle
 
 _ANGULAR = np.array([name in ANGULAR for name in FEATURES])
 _BALL = np.array([name.startswith("ball_") for name in FEATURES], dtype=np.int64)
+_BALL_ONLY = np.array([name in BALL_ONLY for name in FEATURES])
 
 SMOOTHING = 5
 """Samples of the trailing median the achievement test reads (one noisy sample cannot flip
@@ -50,11 +56,12 @@ def settling(
     """Per sample and variable (T, len(FEATURES)) of one episode: ``moved``, the variable changed
     by more than one resolution (`learner.discovery.goal_search.resolution`) since the segment
     began (the last remarkable sample or motion onset at least one attention window earlier, or
-    the episode's start), and ``settled``, it stays within its attention scale of its value for
-    the next half window (or to the episode's end, if sooner), or until the next kick's take-off
-    (`EpisodeTrace.take_offs`: what the ball does after it is the kick's doing). Both on the
-    trailing median of the features (one noisy sample cannot flip them); False where unobserved
-    and at the last sample (nothing after it to tell)."""
+    the episode's start; a variable of the ball alone, only by the changes while the ball was
+    within the demonstrator's reach), and ``settled``, it stays within its attention scale of its
+    value for the next half window (or to the episode's end, if sooner), or until the next
+    kick's take-off (`EpisodeTrace.take_offs`: what the ball does after it is the kick's doing).
+    Both on the trailing median of the features (one noisy sample cannot flip them); False where
+    unobserved and at the last sample (nothing after it to tell)."""
     w = watch.attention.window
     h = w // 2
     smooth = _trailing_median(_unwrapped(trace.features), SMOOTHING)
@@ -67,8 +74,9 @@ def settling(
     latest = np.maximum.accumulate(np.where(events, t, 0))
     start = np.where(t >= w, latest[np.maximum(t - w, 0)], 0)
     settled = (np.isfinite(smooth) & (t + 1 < length)[:, None]).copy()
+    path = _by_the_demonstrator(smooth, within_reach(trace.features, watch.motion))
     with np.errstate(invalid="ignore"):
-        change = np.abs(smooth - smooth[start])
+        change = np.abs(path - path[start])
         change[:, _ANGULAR] = np.abs(wrap_angle(change[:, _ANGULAR]))
         moved = change > _resolutions(smooth, trace.noise)
         for k in range(1, h + 1):
@@ -76,6 +84,20 @@ def settling(
             close = np.abs(smooth[later] - smooth) <= trace.scale
             settled &= close | (t + k > limit)[:, None]
     return moved, settled
+
+
+def _by_the_demonstrator(smooth: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """`smooth` with each variable of the ball alone (`BALL_ONLY`) replaced by the sum of its
+    changes while the ball stayed within the demonstrator's reach (`near`, at both ends of a
+    step): how far the demonstrator moved it. Its changes meanwhile (a teammate's pass rolling)
+    are not the demonstrator's doing."""
+    path = smooth.copy()
+    step = np.diff(smooth[:, _BALL_ONLY], axis=0) * (near[1:] & near[:-1])[:, None]
+    path[1:, _BALL_ONLY] = np.nancumsum(step, axis=0)
+    path[0, _BALL_ONLY] = 0.0
+    seen = np.isfinite(smooth[:, _BALL_ONLY])
+    path[:, _BALL_ONLY] = np.where(seen, path[:, _BALL_ONLY], np.nan)
+    return path
 
 
 def _resolutions(values: np.ndarray, noise: np.ndarray) -> np.ndarray:
@@ -147,6 +169,8 @@ class EpisodeBins:
             arrived |= ((all_settled == sizes) & (any_moved > 0)).T
         self.countable &= arrived
         self.countable[_BALL @ spaces.membership > 0] &= ~trace.ball_released(watch)
+        near = within_reach(trace.features, watch.motion)
+        self.countable[(~_BALL_ONLY).astype(np.int64) @ spaces.membership == 0] &= near
 
     def __len__(self) -> int:
         return len(self.features)

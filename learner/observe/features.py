@@ -88,6 +88,12 @@ def _bodies() -> frozenset[str]:
 
 BODIES = _bodies()
 """The bodies the features are about."""
+BALL_ONLY: frozenset[str] = frozenset(
+    {f"{RELATION}{body}_distance" for body in BODIES - {"ball"}} | {"ball_speed"}
+) & frozenset(FEATURES)
+"""Features of the ball alone (its distance to another body, its speed), which the
+demonstrator changes only by moving the ball: while the ball rolls from a teammate, they change
+whatever the demonstrator does."""
 
 
 def feature_index(name: str) -> int:

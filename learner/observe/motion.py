@@ -108,7 +108,7 @@ def take_offs(
     ball (last seen) still sat within `kick_reach` of the demonstrator: the state in which the
     demonstrator invoked the kick, the end of whatever it did before (the kick is recognised a
     few samples after its impulse)."""
-    near = _within_reach(features, config)
+    near = within_reach(features, config)
     out = np.zeros(len(features), dtype=bool)
     for t in np.flatnonzero(kicks):
         before = np.flatnonzero(near[max(t - gap, 0) : t])
@@ -120,7 +120,7 @@ def ball_released(features: np.ndarray, take_off: np.ndarray, config: MotionConf
     """(T,) bool: from just after each take-off until the ball (last seen) is within `kick_reach`
     of the demonstrator again: where the ball is, whatever the kicker does meanwhile, is the
     kick's doing rather than the end of a sub-behaviour."""
-    near = _within_reach(features, config)
+    near = within_reach(features, config)
     out = np.zeros(len(features), dtype=bool)
     for t in np.flatnonzero(take_off):
         regained = np.flatnonzero(near[t + 1 :])
@@ -128,7 +128,7 @@ def ball_released(features: np.ndarray, take_off: np.ndarray, config: MotionConf
     return out
 
 
-def _within_reach(features: np.ndarray, config: MotionConfig) -> np.ndarray:
+def within_reach(features: np.ndarray, config: MotionConfig) -> np.ndarray:
     """(T,) bool: the ball, where last seen, sits within `kick_reach` of the demonstrator
     (False before it was first seen)."""
     with np.errstate(invalid="ignore"):
@@ -168,7 +168,7 @@ def kick_mask(features: np.ndarray, config: MotionConfig, lookback: int = 4) -> 
     samples, so one unsmoothed difference right after the ball reappears is no kick; no second
     kick within `window` samples (the kicker recharges for 0.5 s)."""
     speed = features[:, feature_index("ball_speed")]
-    near = _within_reach(features, config)
+    near = within_reach(features, config)
     with np.errstate(invalid="ignore"):
         fast = speed > config.kick_speed
     sustained = fast.copy()

@@ -171,3 +171,32 @@ def test_settling_flags_a_variable_that_moved_a_resolution_and_then_holds() -> N
     assert not moved[:5, col].any() and moved[40:50, col].all()
     assert settled[35 : length - 1, col].all() and not settled[5:25, col].any()
     assert not settled[length - 1, col]
+
+
+def test_the_ball_alone_arrives_only_where_the_demonstrator_has_it() -> None:
+    """A teammate's pass (noise-free): the ball's distance to the teammate grows from 0.5 m to
+    4 m over 30 samples and holds while the demonstrator stands 2 m from the ball; then the
+    demonstrator walks onto the ball and dribbles it 2 m back. The ball's distance to the
+    teammate settles after the roll, but it has not moved by the demonstrator's doing (not even
+    once the ball is at the demonstrator's kicker) and its space takes no arrival while the ball
+    is out of reach; the dribble moves it and arrives; the walk onto the ball arrives in the
+    demonstrator's own distance to it."""
+    length = 90
+    features = np.full((length, len(FEATURES)), 1.0)
+    roll = FEATURES.index("ball_receiver_distance")
+    features[:, roll] = np.concatenate([np.linspace(0.5, 4.0, 30), np.full(40, 4.0),
+                                        np.linspace(4.0, 2.0, 10), np.full(10, 2.0)])  # fmt: skip
+    features[:, FEATURES.index("ball_distance")] = np.concatenate(
+        [np.full(60, 2.0), np.linspace(2.0, 0.05, 10), np.full(20, 0.05)]
+    )
+    zeros = np.zeros(length)
+    trace = EpisodeTrace(features, np.full_like(features, 0.01), np.full_like(features, 0.03),
+                         zeros, np.ones(length, bool), zeros.astype(bool))  # fmt: skip
+    spaces = CandidateSpaces(("ball_distance", "ball_receiver_distance"), 2)
+    episode = EpisodeBins(trace, spaces, WATCH, np.zeros(length, bool), "settle")
+    moved, settled = settling(trace, WATCH, np.zeros(length, bool))
+    assert settled[35:60, roll].all() and not moved[:70, roll].any()
+    assert np.array_equal(episode.moved, moved)
+    ball_alone = episode.countable[spaces.index(("ball_receiver_distance",))]
+    assert not ball_alone[:70].any() and ball_alone[80:].any()
+    assert episode.countable[spaces.index(("ball_distance",))][68:80].any()
