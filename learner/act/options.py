@@ -44,6 +44,7 @@ from learner.act.modules import BehaviorModule
 from learner.act.option_set import Evaluations, LearnedBehavior, OptionSet
 from learner.act.practice import ODOMETRY
 from learner.act.primitives import DECISION_REPEAT, kick_action, primitive_action
+from learner.act.steering import look_past, steer_clear
 from learner.discovery.spec import ModuleSpec
 from learner.observe.features import relational_features
 from msl_env import AGENTS, SoccerConfig, observation_layout
@@ -237,9 +238,10 @@ class OptionsTask:
             self.frames.append(self.soccer.render())
 
     def _control(self, action: np.ndarray) -> bool:
-        """One control step of the observer; True when the episode is over."""
+        """One control step of the observer, its command steered clear of the robots it sees
+        (`learner.act.steering`); True when the episode is over."""
         actions = {a: np.zeros(4, np.float32) for a in self.soccer.agents}
-        actions["observer"] = action
+        actions["observer"] = steer_clear(action, self._obs, self.soccer.config.robot)
         for agent, policy in self.partners.items():
             actions[agent] = policy.act(self._partner_obs[agent])
         obs, _, _, _, infos = self.soccer.step(actions)
@@ -278,13 +280,11 @@ class OptionsTask:
         reward, discount, decisions, over = 0.0, 1.0, 0, False
         limit = round(c.option_time_limit / self.decision_dt)
         held = module.spec.kept(self._features())
+        hidden = False
         while decisions < limit and not over:
             f = self._features()
-            if (
-                module.reached(f, self._obs[ODOMETRY])
-                or np.isnan(f[module.spec.columns]).any()
-                or module.spec.lost(f, held)
-            ):
+            hidden = bool(np.isnan(f[module.spec.columns]).any())
+            if hidden or module.reached(f, self._obs[ODOMETRY]) or module.spec.lost(f, held):
                 break
             act = primitive_action(module.act(f[None]), self.soccer.config.robot)
             for _ in range(DECISION_REPEAT):
@@ -292,6 +292,8 @@ class OptionsTask:
             reward += discount * -c.step_cost
             discount *= c.gamma
             decisions += 1
+        if decisions == 0 and hidden:  # what it acts on is hidden: look past the robot in the way
+            return -c.step_cost, discount, 1, self._idle(look_past(self._obs))
         if decisions == 0:  # nothing to do (already at the goal): stand still one decision
             return -c.step_cost, discount, 1, self._idle()
         return reward, discount, decisions, over
@@ -372,12 +374,13 @@ class OptionsTask:
             waited += self.soccer.config.dt
         return over
 
-    def _idle(self) -> bool:
-        """Stand still for one decision (an option that had nothing to do still takes time)."""
-        still = primitive_action(0, self.soccer.config.robot)
+    def _idle(self, command: np.ndarray | None = None) -> bool:
+        """Stand still (or hold `command`) for one decision: an option that had nothing to do
+        still takes time."""
+        command = primitive_action(0, self.soccer.config.robot) if command is None else command
         over = False
         for _ in range(DECISION_REPEAT):
-            over = over or self._control(still)
+            over = over or self._control(command)
         return over
 
     def _reached(self) -> bool:

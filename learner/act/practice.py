@@ -46,6 +46,7 @@ import numpy as np
 from gymnasium import spaces
 
 from learner.act.primitives import DECISION_REPEAT, PRIMITIVE_NAMES, primitive_action
+from learner.act.steering import steer_clear
 from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import ANGULAR, BODIES, FEATURES, RELATION, relational_features
 from msl_env import RobotConfig, SoccerConfig, observation_layout
@@ -360,9 +361,11 @@ class PracticeEnv(gymnasium.Env):
     def step(self, action):
         act = primitive_action(int(action), self.soccer.config.robot)
         ended = False
+        robot = self.soccer.config.robot
         for _ in range(DECISION_REPEAT):
+            steered = steer_clear(act, self._obs, robot)
             obs, _, _, _, infos = self.soccer.step(
-                {a: act if a == "observer" else np.zeros(4) for a in self.soccer.agents}
+                {a: steered if a == "observer" else np.zeros(4) for a in self.soccer.agents}
             )
             self._obs = obs["observer"]
             if (

@@ -19,6 +19,7 @@ from learner.act.options import HierarchyConfig, OptionsTask
 from learner.act.primitives import PRIMITIVE_NAMES
 from learner.act.repertoire import Repertoire
 from learner.discovery.spec import ModuleSpec, VariableGoal
+from msl_env import state_layout
 from tests.learner.act.option_specs import APPROACH, RESULT
 
 EVERYWHERE = ModuleSpec("LM9", (VariableGoal("ball_distance", "reach", 0.0, 100.0, 1.0),))
@@ -247,3 +248,46 @@ def test_training_stops_after_its_exploration_when_no_attempt_reached_the_result
     stats = Hierarchy(task, seed=0).train(seed=0)
     task.soccer.close()
     assert stats.episodes == attempts and stats.never_reached == (attempts == 10)
+
+
+def test_a_module_whose_ball_is_hidden_looks_past_the_robot_hiding_it() -> None:
+    """The obstacle of ``avoid`` hides the ball from the passer's place at every start: the
+    approach has nothing to act on, so its option steps sideways (one decision) instead of
+    standing still, and within a few the ball is in view and the approach runs."""
+    torch.manual_seed(0)
+    task = OptionsTask(
+        [Driving(APPROACH, _mlp(APPROACH, (8,)))], RESULT, "avoid", HierarchyConfig()
+    )
+    task.reset(seed=4)
+    assert np.isnan(task._features()[0])  # the ball is hidden
+    steps = 0
+    while np.isnan(task._features()[0]) and steps < 10:
+        _, _, terminated, _, decisions = task.step(0)
+        assert decisions == 1 and not terminated
+        steps += 1
+    assert 1 <= steps < 10
+    task.soccer.close()
+
+
+def test_a_module_driving_into_a_robot_slides_past_it() -> None:
+    """A module that only drives forward, a robot on its way to the ball 1.5 m ahead (0.3 m
+    off the line: the two would touch): the observer's motion layer (`learner.act.steering`)
+    takes it around the robot, which in ``avoid`` would end the attempt."""
+    torch.manual_seed(0)
+    task = OptionsTask(
+        [Driving(APPROACH, _mlp(APPROACH, (8,)))], RESULT, "avoid", HierarchyConfig()
+    )
+    task.reset(seed=0)
+    task._obs = task.soccer.reset(
+        seed=0,
+        options={
+            "scenario": "avoid",
+            "poses": {"observer": (0.0, 0.0, 0.0), "receiver": (1.5, 0.3, np.pi)},
+            "ball": (3.5, 0.0),
+            "absent": ["passer"],
+        },
+    )[0]["observer"]
+    _, _, terminated, _, _ = task.step(0)
+    assert not terminated  # no touch
+    assert task.soccer.state()[state_layout().index("observer.x")] > 2.5  # past the robot
+    task.soccer.close()
