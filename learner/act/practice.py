@@ -359,9 +359,9 @@ class PracticeEnv(gymnasium.Env):
         return np.append(relational, np.nan)  # ball speed is not a practice input
 
     def step(self, action):
-        act = primitive_action(int(action), self.soccer.config.robot)
-        ended = False
         robot = self.soccer.config.robot
+        act = primitive_action(int(action), robot)
+        ended = False
         for _ in range(DECISION_REPEAT):
             steered = steer_clear(act, self._obs, robot)
             obs, _, _, _, infos = self.soccer.step(

@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from msl_env import RobotConfig, observation_layout
+from msl_env import RobotConfig, observation_layout, other_agents
 
 BRAKING = 0.5
 """Share of the drive's acceleration limit the cap assumes for braking: the drive has the rest
@@ -44,10 +44,9 @@ second, slow enough that the drive brakes from it within a decision."""
 def _robot_columns(agent: str) -> tuple[tuple[int, int, int], ...]:
     """(distance, bearing, visible) columns of every other robot in `agent`'s observation."""
     layout = observation_layout(agent)
-    robots = [n[: -len(".heading")] for n in layout.names if n.endswith(".heading")]
     return tuple(
         (layout.index(f"{r}.distance"), layout.index(f"{r}.bearing"), layout.index(f"{r}.visible"))
-        for r in robots
+        for r in other_agents(agent)
     )
 
 
