@@ -17,6 +17,7 @@ from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
 from learner.discovery.outcome import infer_result
 from learner.discovery.resting import with_rests
+from learner.discovery.result_module import result_module
 from learner.discovery.scoring import score_discovery
 from learner.discovery.segmentation import score_set
 from learner.discovery.watching import discovery_summary, stable_since, watch
@@ -45,6 +46,16 @@ def main(args: argparse.Namespace) -> int:
     traces, decisions, found = watched.traces, watched.decisions, watched.found
     specs = with_rests(traces, found.specs, config.watch)
     result = infer_result(traces, config.discovery, dataset.behavior)
+    if result is not None:
+        result, of_result = result_module(
+            result,
+            traces,
+            [m.spec for m in existing] + specs,
+            config.watch,
+            config.discovery,
+            f"LM{len(existing) + len(specs) + 1}",
+        )
+        specs += [] if of_result is None else [of_result]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for spec in specs:
@@ -52,7 +63,7 @@ def main(args: argparse.Namespace) -> int:
     if result is not None:
         atomic_write_text(out / "result.json", result.to_json())
     reused = [m.spec for m in existing]
-    score = score_discovery(found.specs, dataset, reused=reused)
+    score = score_discovery(specs, dataset, reused=reused)
     report = {
         "demos": str(Path(args.demos).resolve()),
         "reused": [spec.to_dict() for spec in reused],
@@ -66,14 +77,14 @@ def main(args: argparse.Namespace) -> int:
     }
     atomic_write_text(out / "discovery.json", json.dumps(report, indent=2, default=float))
     _figures(dataset, traces[args.episode], args.episode, found, existing, config, out)
-    for spec in found.specs:
+    for spec in specs:
         goals = ", ".join(
             f"{v.name} {v.role} {'' if v.arbitrary else f'{v.centre:.3f}'}" for v in spec.variables
         )
         print(
             f"{spec.name}: {goals}  (I = {spec.information:.4f}, recurrence {spec.recurrence:.2f})"
         )
-    if not found.specs:
+    if not specs:
         print(f"nothing warranted yet: {found.reason}")
     if result is None:
         print("no result inferred: the final states share nothing the rest of the episodes lack")
