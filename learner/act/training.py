@@ -135,13 +135,16 @@ class _Practice:
         remaining = config.frames - stats.frames
         if remaining <= 0 or stats.stopped:
             return
+        per_batch = config.frames_per_batch
         random_frames = max(0, config.init_random_frames - stats.frames)
         collector = Collector(
             env,
             self.learner.policy,
-            frames_per_batch=config.frames_per_batch,
-            total_frames=-(-remaining // config.frames_per_batch) * config.frames_per_batch,
-            init_random_frames=random_frames or None,
+            frames_per_batch=per_batch,
+            total_frames=_whole_batches(remaining, per_batch),
+            # rounded as the collector would round them itself, with a warning
+            init_random_frames=_whole_batches(random_frames, per_batch) or None,
+            auto_register_policy_transforms=False,  # a feed-forward Q-network needs no InitTracker
         )
         try:
             next_checkpoint = _next_multiple(stats.frames, config.checkpoint_every)
@@ -234,6 +237,11 @@ class _PendingPoint:
 
 def _next_multiple(frames: int, every: int) -> int:
     return (frames // every + 1) * every
+
+
+def _whole_batches(frames: int, per_batch: int) -> int:
+    """`frames` rounded up to whole batches."""
+    return -(-frames // per_batch) * per_batch
 
 
 def _value_range(
