@@ -4,12 +4,12 @@ The result (`learner.discovery.outcome`) is the smallest description that tells 
 demonstrations' last samples from their way there: for markers, "the own goal straight behind",
 which they show only at their spot. That is enough to recognise the end in the demonstrations,
 not to reproduce it from elsewhere: a learner can turn its back to the own goal anywhere. When
-the demonstrator reached its end by its own motion (no kick of its own in most demonstrations)
-and no known module's goal ends in the result, no option of the hierarchy can bring the
-observer there, so the result is widened to every candidate variable the demonstrations end
-alike in (`shared_end`) and becomes a module of its own, practised from the demonstrations'
-starts. A kicked result (the ball at a teammate or in a goal) is the kick's doing, and the
-kick options reach it.
+the demonstrator reached its end by its own motion (no kick of its own in most demonstrations),
+the result is widened to every candidate variable the demonstrations end alike in
+(`shared_end`); when no known module's goal ends in that whole end state, no option of the
+hierarchy can bring the observer there, so it becomes a module of its own, practised from the
+demonstrations' starts. A kicked result (the ball at a teammate or in a goal) is the kick's
+doing, and the kick options reach it.
 """
 
 from __future__ import annotations
@@ -40,13 +40,17 @@ def result_module(
 ) -> tuple[ModuleSpec, ModuleSpec | None]:
     """(the result, its module): `result` unchanged and None when the demonstrator kicked in at
     least `config.arbitrary_share` of the demonstrations or some `known` module's goal ends in
-    it (every result variable has a goal there, centred inside the result's range); else the
-    result widened by `shared_end`, and the same region as module `name`, carrying the
-    demonstrations' starts and, when most of them ended at rest, the observer's rest speed."""
+    the result widened by `shared_end` (every variable of it has a goal there, centred inside
+    its range); else the widened result, and the same region as module `name`, carrying the
+    demonstrations' starts and, when most of them ended at rest, the observer's rest speed.
+    The widened result is the one tested: a module that turns the own goal behind the observer
+    ends in "the own goal behind" anywhere, not at the stand-off the markers share."""
     kicked = np.mean([trace.take_offs(watch).any() for trace in traces])
-    if kicked >= config.arbitrary_share or any(ends_in(spec, result) for spec in known):
+    if kicked >= config.arbitrary_share:
         return result, None
     widened = shared_end(result, traces, config)
+    if any(ends_in(spec, widened) for spec in known):
+        return result, None
     translating = [t.moving if t.translating is None else t.translating for t in traces]
     at_rest = np.mean([not moving[-1] for moving in translating]) >= config.arbitrary_share
     module = dataclasses.replace(

@@ -72,10 +72,23 @@ def test_a_result_no_option_ends_in_becomes_a_module_practised_from_the_demonstr
     assert np.allclose(starts[:, feature_index("ball_distance")], 4.0, atol=0.1)  # where they began
 
 
+TURN = VariableGoal("own_goal_angle", "reach", 3.1, 0.05, 3.0)
+
+
 def test_a_result_some_module_ends_in_or_that_was_kicked_stays_as_it_was() -> None:
-    turn = ModuleSpec("LM1", (VariableGoal("own_goal_angle", "reach", 3.1, 0.05, 3.0),))
-    assert result_module(BEHIND, markers(), [turn], WATCH, CONFIG, "LM2") == (BEHIND, None)
+    spot = ModuleSpec("LM1", (VariableGoal("ball_distance", "reach", 1.75, 0.2, 1.0), TURN))
+    assert result_module(BEHIND, markers(), [spot], WATCH, CONFIG, "LM2") == (BEHIND, None)
     assert result_module(BEHIND, markers(kicks=True), [], WATCH, CONFIG, "LM2") == (BEHIND, None)
+
+
+def test_a_module_that_ends_in_the_result_but_not_at_the_shared_stand_off_is_not_enough() -> None:
+    """A turn until the own goal is behind reaches the narrow result anywhere on the field;
+    the markers' end is the turn *at* their stand-off, so the result module is still made."""
+    turn = ModuleSpec("LM1", (TURN,))
+    assert ends_in(turn, BEHIND)
+    result, module = result_module(BEHIND, markers(), [turn], WATCH, CONFIG, "LM2")
+    assert module is not None and module.variables == result.variables
+    assert "ball_distance" in module.variable_names
 
 
 @pytest.mark.parametrize(
