@@ -17,7 +17,7 @@ from learner.act.modules import load_modules
 from learner.act.repertoire import Repertoire
 from learner.discovery.outcome import infer_result
 from learner.discovery.resting import with_rests
-from learner.discovery.result_module import result_module
+from learner.discovery.result_module import with_result_module
 from learner.discovery.scoring import score_discovery
 from learner.discovery.segmentation import score_set
 from learner.discovery.watching import discovery_summary, stable_since, watch
@@ -46,16 +46,9 @@ def main(args: argparse.Namespace) -> int:
     traces, decisions, found = watched.traces, watched.decisions, watched.found
     specs = with_rests(traces, found.specs, config.watch)
     result = infer_result(traces, config.discovery, dataset.behavior)
-    if result is not None:
-        result, of_result = result_module(
-            result,
-            traces,
-            [m.spec for m in existing] + specs,
-            config.watch,
-            config.discovery,
-            f"LM{len(existing) + len(specs) + 1}",
-        )
-        specs += [] if of_result is None else [of_result]
+    result, specs = with_result_module(
+        result, traces, [m.spec for m in existing], specs, config.watch, config.discovery
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for spec in specs:

@@ -29,7 +29,6 @@ def with_observed_starts(
     before the ball is held); practice enforces only the kept variables that held at the
     start (moving the starts into the initiation set did worse: docs/method.md)."""
     window = watch.attention.window
-    ball = [feature_index("ball_distance"), feature_index("ball_angle")]
     remarkable_of = [trace.remarkable([], watch) for trace in traces]  # the same for every spec
     out = []
     for spec in specs:
@@ -38,12 +37,22 @@ def with_observed_starts(
             before = np.flatnonzero(remarkable[: max(t - 2 * window, 0)])
             acting = np.flatnonzero(trace.acting(watch))
             s = int(before[-1]) if before.size else int(acting[0]) if acting.size else 0
-            f = trace.features[s : t + 1]
-            placeable = np.flatnonzero(np.isfinite(f[:, ball]).all(axis=1) & ~goal[s : t + 1])
-            if placeable.size:
-                starts.append(f[int(placeable[0])].tolist())
+            start = first_placeable(trace.features[s : t + 1], goal[s : t + 1])
+            if start is not None:
+                starts.append(start)
         out.append(dataclasses.replace(spec, provenance={**spec.provenance, "starts": starts}))
     return out
+
+
+_PLACED_BY = [feature_index("ball_distance"), feature_index("ball_angle")]
+"""A practice start is placed relative to the ball (`learner.act.practice`)."""
+
+
+def first_placeable(features: np.ndarray, in_goal: np.ndarray) -> list[float] | None:
+    """The first of (T, F) `features` a practice start can be placed at: the ball seen and
+    the goal (`in_goal`, (T,)) not yet reached; None when there is none."""
+    placeable = np.flatnonzero(np.isfinite(features[:, _PLACED_BY]).all(axis=1) & ~in_goal)
+    return features[int(placeable[0])].tolist() if placeable.size else None
 
 
 def goal_arrivals(

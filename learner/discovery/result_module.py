@@ -21,13 +21,29 @@ import numpy as np
 from learner.discovery.config import DiscoveryConfig
 from learner.discovery.goal_search import centre_of, difference
 from learner.discovery.goals import goal_region, value_scale
+from learner.discovery.observed_starts import first_placeable
 from learner.discovery.outcome import ending_alike
 from learner.discovery.spec import ModuleSpec
 from learner.observe.features import FEATURES, feature_index
 from learner.observe.watcher import EpisodeTrace, WatchConfig
 
-_PLACED_BY = [feature_index("ball_distance"), feature_index("ball_angle")]
-"""A practice start is placed relative to the ball (`learner.act.practice`)."""
+
+def with_result_module(
+    result: ModuleSpec | None,
+    traces: list[EpisodeTrace],
+    existing: list[ModuleSpec],
+    specs: list[ModuleSpec],
+    watch: WatchConfig,
+    config: DiscoveryConfig,
+) -> tuple[ModuleSpec | None, list[ModuleSpec]]:
+    """The behaviour's result and its new modules after `result_module`: `specs` (just found,
+    beside the repertoire's `existing`) and the result's module, if one is made, named after
+    all of them."""
+    if result is None:
+        return None, specs
+    name = f"LM{len(existing) + len(specs) + 1}"
+    result, module = result_module(result, traces, existing + specs, watch, config, name)
+    return result, specs if module is None else [*specs, module]
 
 
 def result_module(
@@ -117,8 +133,8 @@ def _starts(spec: ModuleSpec, traces: list[EpisodeTrace], watch: WatchConfig) ->
     the whole demonstration is the segment that reached the result."""
     starts = []
     for trace in traces:
-        placeable = np.isfinite(trace.features[:, _PLACED_BY]).all(axis=1)
-        candidates = np.flatnonzero(trace.acting(watch) & placeable & ~spec.in_goal(trace.features))
-        if candidates.size:
-            starts.append(trace.features[int(candidates[0])].tolist())
+        acting = trace.acting(watch)
+        start = first_placeable(trace.features[acting], spec.in_goal(trace.features)[acting])
+        if start is not None:
+            starts.append(start)
     return starts

@@ -41,7 +41,7 @@ from learner.act.training import train_module
 from learner.discovery.observed_starts import with_observed_starts
 from learner.discovery.outcome import infer_result
 from learner.discovery.resting import with_rests
-from learner.discovery.result_module import result_module
+from learner.discovery.result_module import with_result_module
 from learner.discovery.scoring import discovery_score
 from learner.discovery.segmentation import score_set
 from learner.discovery.spec import ModuleSpec
@@ -203,16 +203,14 @@ class BehaviorStages:
         result = infer_result(watched.traces, config.discovery, self.behavior)
         specs = with_observed_starts(watched.traces, watched.found.specs, config.watch)
         specs = with_rests(watched.traces, specs, config.watch)
-        if result is not None:
-            result, of_result = result_module(
-                result,
-                watched.traces,
-                [_spec_of(m) for m in existing] + specs,
-                config.watch,
-                config.discovery,
-                f"LM{len(existing) + len(specs) + 1}",
-            )
-            specs += [] if of_result is None else [of_result]
+        result, specs = with_result_module(
+            result,
+            watched.traces,
+            [_spec_of(m) for m in existing],
+            specs,
+            config.watch,
+            config.discovery,
+        )
         for spec in specs:
             atomic_write_text(folder.spec(spec.name), spec.to_json())
         if result is not None:

@@ -10,7 +10,12 @@ import pytest
 
 from learner.discovery.config import DiscoveryConfig
 from learner.discovery.outcome import infer_result
-from learner.discovery.result_module import ends_in, result_module, shared_end
+from learner.discovery.result_module import (
+    ends_in,
+    result_module,
+    shared_end,
+    with_result_module,
+)
 from learner.discovery.spec import ModuleSpec, VariableGoal
 from learner.observe.features import FEATURES, feature_index, true_features
 from learner.observe.watcher import EpisodeTrace, WatchConfig
@@ -89,6 +94,13 @@ def test_a_module_that_ends_in_the_result_but_not_at_the_shared_stand_off_is_not
     result, module = result_module(BEHIND, markers(), [turn], WATCH, CONFIG, "LM2")
     assert module is not None and module.variables == result.variables
     assert "ball_distance" in module.variable_names
+
+
+def test_the_result_s_module_is_named_after_every_module_before_it() -> None:
+    known, found = ModuleSpec("LM1", (TURN,)), ModuleSpec("LM2", (TURN,))
+    result, specs = with_result_module(BEHIND, markers(), [known], [found], WATCH, CONFIG)
+    assert [s.name for s in specs] == ["LM2", "LM3"] and specs[1].variables == result.variables
+    assert with_result_module(None, markers(), [known], [found], WATCH, CONFIG) == (None, [found])
 
 
 @pytest.mark.parametrize(
